@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.18)
+project(flexcms VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_C_FLAGS_RELEASE "-O2")
+
+find_package(MPI REQUIRED COMPONENTS C)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET PETSc)
+pkg_check_modules(SLEPC REQUIRED IMPORTED_TARGET SLEPc)
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
+pkg_check_modules(LAPACK REQUIRED IMPORTED_TARGET lapack blas)
+find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
+find_library(METIS_LIBRARY metis REQUIRED)
+find_library(MATH_LIBRARY m)
+
+file(GLOB_RECURSE FLEXCMS_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.c)
+list(FILTER FLEXCMS_LIB_SOURCES EXCLUDE REGEX "/src/app/")
+
+add_library(flexcms_core STATIC ${FLEXCMS_LIB_SOURCES})
+target_include_directories(flexcms_core PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${METIS_INCLUDE_DIR})
+target_link_libraries(flexcms_core PUBLIC PkgConfig::SLEPC PkgConfig::PETSC PkgConfig::HDF5 PkgConfig::LAPACK MPI::MPI_C ${METIS_LIBRARY} ${MATH_LIBRARY})
+target_compile_options(flexcms_core PRIVATE -Wall -Wextra)
+target_compile_definitions(flexcms_core PUBLIC FLEXCMS_VERSION="${PROJECT_VERSION}")
+
+add_executable(flexcms src/app/flexcms.c)
+target_link_libraries(flexcms PRIVATE flexcms_core)
+target_compile_options(flexcms PRIVATE -Wall -Wextra)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

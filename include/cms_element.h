@@ -1,0 +1,52 @@
+#pragma once
+/* Element kernels: shape functions, quadrature, element stiffness and consistent mass.
+   Plain arrays only: nothing here knows about MPI or PETSc objects. */
+#include "cms_compat.h"
+
+typedef enum {
+  CMS_ELEM_TET4,
+  CMS_ELEM_TET10,
+  CMS_ELEM_HEX8,
+  CMS_ELEM_HEX20,
+  CMS_ELEM_WEDGE6,
+  CMS_ELEM_NTYPES
+} CmsElemType;
+
+#define CMS_ELEM_MAX_NODES 20
+#define CMS_ELEM_MAX_DOFS  (3 * CMS_ELEM_MAX_NODES)
+
+/* "tet4", "tet10", "hex8", "hex20", "wedge6", followed by the PETSc enum trailer
+   ("CmsElemType", "CMS_ELEM_", NULL) so it can be passed to PetscOptionsEnum(). */
+extern const char *const CmsElemTypeNames[];
+
+/* Isotropic linear elastic material: Young's modulus E (stress units), Poisson ratio nu (-),
+   density rho (mass/volume), all in the mesh's own consistent unit system. */
+typedef struct {
+  PetscReal E, nu, rho;
+} CmsMaterial;
+
+PetscInt       CmsElemNumNodes(CmsElemType type);
+/* Gmsh element type number (MSH format) of a solid element, e.g. 4 -> tet4, 11 -> tet10.
+   Any other Gmsh type (1..140) gives is_solid = PETSC_FALSE and no error, including 3D types
+   flexcms does not support (pyramids, hex27, prism15/18, ...): the reader must reject those
+   using the block's entity dimension. Numbers outside 1..140 are PETSC_ERR_USER_INPUT. */
+PetscErrorCode CmsElemTypeFromGmsh(PetscInt gmsh_type, CmsElemType *type, PetscBool *is_solid);
+
+/* Reference coordinates [nen][3] of the nodes, in Gmsh order: tetrahedra on the unit simplex
+   {xi, eta, zeta >= 0, xi + eta + zeta <= 1}, hexahedra on [-1,1]^3, the wedge on
+   triangle(xi, eta) x [-1,1](zeta). */
+PetscErrorCode CmsElemReferenceNodes(CmsElemType type, const PetscReal *xi[]);
+/* Shape functions N[nen] and reference derivatives dN[nen][3] (dN[3a+j] = dN_a/dxi_j, may be
+   NULL) at the reference point xi[3]. */
+PetscErrorCode CmsElemShapeFunctions(CmsElemType type, const PetscReal xi[], PetscReal N[], PetscReal dN[]);
+
+/* Element matrices in Gmsh node order.
+   x:  [nen][3] node coordinates
+   Ke: [3 nen][3 nen] row-major stiffness, dof index 3*a + i (node a, component i) (may be NULL)
+   Me: [3 nen][3 nen] row-major consistent mass, same layout (may be NULL)
+   volume: element volume (may be NULL)
+   Every entry of Ke and Me is written (no accumulation); both are exactly symmetric.
+   Fails with PETSC_ERR_USER_INPUT on a non-positive Jacobian (inverted or degenerate element)
+   and on an inadmissible material (E <= 0, nu <= -1 or nu >= 0.5, rho < 0).
+   No allocation: safe to call once per element in assembly loops. */
+PetscErrorCode CmsElemSolidMatrices(CmsElemType type, const PetscReal x[], const CmsMaterial *mat, PetscReal Ke[], PetscReal Me[], PetscReal *volume);

@@ -1,0 +1,41 @@
+#pragma once
+/* A solid finite-element mesh as read on one rank (plain arrays, serial). */
+#include "cms_element.h"
+
+#define CMS_NAME_LEN 256
+
+/* A physical group of the mesh: a named set. Volume groups carry materials; groups of any
+   dimension name the set of mesh nodes on their entities (interfaces, supports). */
+typedef struct {
+  char      name[CMS_NAME_LEN]; /* physical name, or the decimal tag when the group is unnamed */
+  PetscInt  dim;                /* 0 point, 1 curve, 2 surface, 3 volume */
+  PetscInt  tag;                /* Gmsh physical tag */
+  PetscInt  nnodes;             /* number of mesh nodes in the group */
+  PetscInt *nodes;              /* sorted, unique indices into the mesh node arrays */
+  PetscInt  ndropped;           /* group nodes not attached to any solid element (dropped) */
+} CmsGroup;
+
+typedef struct {
+  PetscInt     nnodes;     /* nodes attached to at least one solid element */
+  PetscInt    *node_ids;   /* [nnodes] Gmsh node tags */
+  PetscReal   *coords;     /* [nnodes][3] */
+  PetscInt     nelems;     /* solid (3D) elements */
+  CmsElemType *elem_type;  /* [nelems] */
+  PetscInt    *elem_ptr;   /* [nelems+1] offsets into elem_nodes */
+  PetscInt    *elem_nodes; /* node indices 0..nnodes-1, in Gmsh node order of the type */
+  PetscInt    *elem_ids;   /* [nelems] Gmsh element tags */
+  PetscInt    *elem_group; /* [nelems] index into groups of the element's volume group, -1 if none */
+  PetscInt     ngroups;
+  CmsGroup    *groups;
+} CmsMesh;
+
+/* Read a Gmsh MSH 4.1 file (ASCII or binary) on the calling rank. Errors (PETSC_ERR_FILE_*,
+   PETSC_ERR_USER_INPUT) name the file and the line or byte offset of the problem; on error the
+   mesh is left empty. Kept nodes are those of solid elements, in $Nodes file order. Groups are
+   sorted by (dim, tag); an element whose volume entity is in several physical groups gets the
+   first one listed for that entity in $Entities. Every array is its own PetscMalloc1()
+   allocation, released by CmsMeshDestroy(). */
+PetscErrorCode CmsMeshLoadGmsh(const char path[], CmsMesh *mesh);
+PetscErrorCode CmsMeshDestroy(CmsMesh *mesh);
+/* Index of the group named `name` (any dimension), -1 when there is none. */
+PetscErrorCode CmsMeshFindGroup(const CmsMesh *mesh, const char name[], PetscInt *index);

@@ -1,0 +1,258 @@
+#pragma once
+/* flexcms: component mode synthesis (Craig-Bampton, standard modal reduction) of solid
+   finite-element models for flexible multibody simulation. Public API, prefix Cms. */
+#include <slepceps.h>
+#include "cms_compat.h"
+#include "cms_mesh.h"
+
+/* Process exit codes (documented in the README). */
+#define CMS_EXIT_OK        0
+#define CMS_EXIT_INTERNAL  1 /* unexpected internal or library failure */
+#define CMS_EXIT_INPUT     2 /* bad input: options, mesh, groups, materials */
+#define CMS_EXIT_NUMERICAL 3 /* numerical failure: singular model, no convergence, failed checks */
+#define CMS_EXIT_IO        4 /* the result file could not be written */
+
+/* Exit code for a PETSc error code. */
+int CmsExitCodeFromError(PetscErrorCode ierr);
+
+/* ---------------------------------------------------------------------------------------
+   Stages: wall-clock timing per pipeline phase, shown by -log_view and in the summary.
+   --------------------------------------------------------------------------------------- */
+typedef enum {
+  CMS_STAGE_READ,
+  CMS_STAGE_PARTITION,
+  CMS_STAGE_ASSEMBLE,
+  CMS_STAGE_FACTOR,
+  CMS_STAGE_CONSTRAINT,
+  CMS_STAGE_EIGEN,
+  CMS_STAGE_PROJECT,
+  CMS_STAGE_ORTHO,
+  CMS_STAGE_CHECK,
+  CMS_STAGE_WRITE,
+  CMS_NSTAGES
+} CmsStage;
+
+extern const char *const CmsStageNames[];
+
+typedef struct {
+  PetscLogDouble wall[CMS_NSTAGES]; /* seconds, accumulated */
+  PetscLogDouble start[CMS_NSTAGES];
+  PetscInt       depth;
+  CmsStage       stack[8];
+} CmsTimer;
+
+PetscErrorCode CmsStagesRegister(void);
+PetscErrorCode CmsStagePush(CmsTimer *timer, CmsStage stage);
+PetscErrorCode CmsStagePop(CmsTimer *timer);
+
+/* Progress messages on stderr (rank 0), silenced by -cms_progress 0. */
+PetscErrorCode CmsProgress(MPI_Comm comm, const char fmt[], ...) PETSC_ATTRIBUTE_FORMAT(2, 3);
+PetscErrorCode CmsProgressSetFromOptions(MPI_Comm comm);
+
+/* ---------------------------------------------------------------------------------------
+   Model: the distributed discretization. Rank 0 reads and partitions the mesh; every rank
+   owns a contiguous block of nodes and, inside it, a contiguous block of equations (free
+   DOFs). K and M are assembled on the free DOFs only; fixed DOFs are removed.
+   --------------------------------------------------------------------------------------- */
+#define CMS_MAX_COMP 6 /* ux uy uz rx ry rz */
+
+typedef struct {
+  char      group[CMS_NAME_LEN];
+  PetscInt  mask; /* bit c set: component c is fixed */
+} CmsSupport;
+
+typedef struct _n_CmsModel *CmsModel;
+struct _n_CmsModel {
+  MPI_Comm comm;
+  /* options */
+  char        mesh_path[PETSC_MAX_PATH_LEN];
+  PetscInt    nsupports;
+  CmsSupport *supports;
+  PetscInt    ninterfaces;
+  char      (*interfaces)[CMS_NAME_LEN];
+  /* materials: one per volume group of the mesh plus the default (last) */
+  PetscInt     nmat;
+  CmsMaterial *mat;
+  char       (*mat_name)[CMS_NAME_LEN];
+  /* mesh summary (all ranks) */
+  PetscInt ngroups;
+  char   (*group_name)[CMS_NAME_LEN];
+  PetscInt *group_dim;
+  PetscInt  nelems_global;
+  PetscInt  elem_type_count[CMS_ELEM_NTYPES];
+  /* nodes: global count, this rank's owned block [node_start, node_start + nnodes) */
+  PetscInt   ncomp; /* components per node (3 for solids) */
+  PetscInt   nnodes_global, node_start, nnodes;
+  PetscInt  *node_ids; /* [nnodes] Gmsh tags */
+  PetscReal *coords;   /* [nnodes][3] */
+  PetscInt  *node_eq;  /* [nnodes][ncomp] global equation number, -1 if fixed */
+  /* equations: global count, this rank's block [eq_start, eq_start + neq) */
+  PetscInt   neq_global, eq_start, neq;
+  PetscInt   nfixed_global;
+  PetscBool *eq_boundary; /* [neq] the equation is a boundary (interface) DOF */
+  PetscInt   nboundary_global;
+  /* elements assigned to this rank (self-contained packets) */
+  PetscInt     nelems;
+  CmsElemType *elem_type;
+  PetscInt    *elem_id;  /* Gmsh tag */
+  PetscInt    *elem_mat; /* index into mat */
+  PetscInt    *elem_ptr; /* [nelems+1] offsets in nodes; coords at 3*ptr, eqs at ncomp*ptr */
+  PetscReal   *elem_coords;
+  PetscInt    *elem_eq;
+  /* assembled operators on the free DOFs */
+  Mat K, M;
+  PetscReal mass_total; /* sum of rho*volume over elements */
+};
+
+PetscErrorCode CmsModelCreate(MPI_Comm comm, CmsModel *model);
+PetscErrorCode CmsModelSetFromOptions(CmsModel model);
+/* Read (rank 0), partition (METIS), number DOFs, distribute elements and nodes. */
+PetscErrorCode CmsModelSetUp(CmsModel model, CmsTimer *timer);
+/* Assemble K and M in parallel with exact preallocation. */
+PetscErrorCode CmsModelAssemble(CmsModel model, CmsTimer *timer);
+/* Boundary equations as an IS (global numbering, this rank's part). */
+PetscErrorCode CmsModelGetBoundaryIS(CmsModel model, IS *is_b);
+/* Deterministic weights for the eigenvector sign convention: a pseudo-random function of
+   (node id, component), so signs do not depend on the number of ranks. */
+PetscErrorCode CmsModelGetSignWeights(CmsModel model, Vec *w);
+/* Write K, M (PETSc binary) and the DOF map to directory dir. */
+PetscErrorCode CmsModelWriteMatrices(CmsModel model, const char dir[]);
+PetscErrorCode CmsModelDestroy(CmsModel *model);
+
+/* Internal steps of CmsModelSetUp (src/mesh/partition.c, src/model/dofmap.c). */
+PetscErrorCode CmsMeshPartition(const CmsMesh *mesh, PetscMPIInt nparts, PetscMPIInt *epart, PetscMPIInt *npart);
+PetscErrorCode CmsModelParseSupports(CmsModel model, PetscInt n, char *specs[]);
+PetscErrorCode CmsMaterialsSetFromOptions(CmsModel model);
+PetscErrorCode CmsMaterialsCheckUsed(CmsModel model, const PetscInt used[]);
+PetscErrorCode CmsDofMapCheckGroups(CmsModel model);
+PetscErrorCode CmsDofMapNodeFlags(CmsModel model, const CmsMesh *mesh, PetscInt fixmask[], PetscBool iface[]);
+
+/* ---------------------------------------------------------------------------------------
+   Shared factorization: the one MUMPS Cholesky factorization of an SPD matrix, used for
+   static solves (blocks of right-hand sides) and as the shift-invert operator of SLEPc.
+   --------------------------------------------------------------------------------------- */
+typedef struct {
+  KSP            ksp;
+  Mat            A;
+  PetscLogDouble factor_time; /* seconds of the numeric factorization */
+  PetscInt       nfactor;     /* numeric factorizations done (must stay 1) */
+} CmsFactor;
+
+PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], CmsTimer *timer, CmsFactor *f);
+PetscErrorCode CmsOrderingRegister(void);
+/* X = A^{-1} B for dense B, X (same layout), in blocks of at most block_size columns. */
+PetscErrorCode CmsFactorMatSolve(CmsFactor *f, Mat B, Mat X, PetscInt block_size, const char what[]);
+PetscErrorCode CmsFactorDestroy(CmsFactor *f);
+/* Name of the BLAS library the process runs on (from /proc/self/maps). */
+PetscErrorCode CmsBlasName(char name[], size_t len);
+
+/* Generalized symmetric eigenproblem A x = lambda B x for the nev eigenvalues nearest
+   sigma, where f holds the factorization of A - sigma B. SLEPc solves the pencil
+   (A - sigma B, B) with shift-invert at 0, so its operator is exactly the shared factor and
+   nothing is factored again; lambda = mu + sigma. Eigenvectors B-normalized, in a dense matrix V
+   with the row layout of A; lambda in (rad/s)^2; resid the relative residual norms. */
+typedef struct {
+  PetscInt   nconv;
+  Mat        V;
+  PetscReal *lambda;
+  PetscReal *resid;
+  PetscInt   its;
+} CmsEigenResult;
+
+PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev, PetscInt ndefl, Vec defl[], const char prefix[], CmsEigenResult *res);
+PetscErrorCode CmsEigenResultDestroy(CmsEigenResult *res);
+
+/* ---------------------------------------------------------------------------------------
+   Reduction: a registered method builds the raw CMS basis T (dense, rows = equations) and the
+   projection gives Khat = T^T K T, Mhat = T^T M T; orthonormalization solves the small dense
+   problem (Khat, Mhat) and forms the final basis Phi = T Q.
+   --------------------------------------------------------------------------------------- */
+typedef enum {
+  CMS_RAW_CONSTRAINT, /* Craig-Bampton constraint mode */
+  CMS_RAW_NORMAL,     /* normal mode (fixed-boundary for cb, of the model for modal) */
+  CMS_RAW_NKINDS
+} CmsRawKind;
+extern const char *const CmsRawKindNames[];
+
+typedef enum {
+  CMS_MODE_RIGID,    /* zero frequency (disabled) */
+  CMS_MODE_ELASTIC,  /* (approximate) normal mode: below the cutoff of the retained normal modes */
+  CMS_MODE_BOUNDARY, /* boundary eigenvector: above the cutoff, carried by the constraint modes */
+  CMS_MODE_CONSTRAINT, /* raw constraint mode (orthonormalization off) */
+  CMS_MODE_NORMAL,     /* raw normal mode (orthonormalization off) */
+  CMS_MODE_NKINDS
+} CmsModeKind;
+extern const char *const CmsModeKindNames[];
+
+typedef struct _n_CmsReduction *CmsReduction;
+struct _n_CmsReduction {
+  MPI_Comm  comm;
+  char      method[64];
+  /* inputs */
+  Mat       K, M;       /* free-DOF operators (references) */
+  IS        is_b;       /* boundary equations (this rank's part), may be empty */
+  Vec       sign_w;     /* sign convention weights (optional) */
+  PetscInt  nmodes;     /* requested normal modes */
+  PetscInt  block_size; /* right-hand sides per block in static solves */
+  PetscBool orthonormalize;
+  PetscReal rigid_tol;     /* rigid if f_i <= rigid_tol * f_max of the reduced model */
+  PetscReal dependent_tol; /* drop reduced-mass directions with s_i <= tol * s_max */
+  PetscReal shift_rel;     /* modal: shift sigma = -shift_rel * mean(diag K / diag M) */
+  PetscInt  max_rigid;     /* more zero modes than this is a mechanism (error) */
+  PetscBool check;         /* a posteriori full-model residuals of the final modes */
+  /* raw CMS basis (method output) */
+  PetscInt   nb;       /* boundary DOF (constraint modes) */
+  PetscInt   nr;       /* raw basis size */
+  Mat        T;        /* n x nr dense */
+  CmsRawKind *raw_kind;
+  PetscReal  *raw_lambda;    /* eigenvalue of raw normal modes, (rad/s)^2; 0 for constraint modes */
+  PetscReal  *raw_resid;     /* eigensolver relative residual of raw normal modes */
+  PetscInt    eig_its;
+  PetscReal   shift;         /* shift used in the factorization, (rad/s)^2 */
+  PetscInt    nfactor;       /* numeric factorizations performed */
+  PetscLogDouble factor_time;
+  /* projection */
+  PetscReal *Khat, *Mhat; /* nr x nr, column-major, replicated */
+  /* final basis */
+  PetscInt     nf;
+  Mat          Phi;      /* n x nf dense */
+  PetscReal   *Q;        /* nr x nf transformation, column-major (raw coords = Q * final coords) */
+  PetscReal   *lambda;   /* (rad/s)^2 */
+  PetscReal   *gen_mass, *gen_stiff;
+  CmsModeKind *kind;
+  PetscBool   *enabled;
+  PetscReal   *residual; /* full-model relative residual per final mode (-1 if not checked) */
+  PetscInt     nrigid, ndependent;
+  PetscReal    orth_mass;  /* max |Phi^T M Phi - I| */
+  PetscReal    orth_stiff; /* max |Phi^T K Phi - Lambda| / max |lambda| */
+  PetscErrorCode (*build)(CmsReduction, CmsTimer *);
+};
+
+PetscErrorCode CmsReductionRegisterAll(void);
+PetscErrorCode CmsReductionRegister(const char name[], PetscErrorCode (*create)(CmsReduction));
+PetscErrorCode CmsReductionCreate(MPI_Comm comm, CmsReduction *red);
+PetscErrorCode CmsReductionSetOperators(CmsReduction red, Mat K, Mat M, IS is_b, Vec sign_w);
+PetscErrorCode CmsReductionSetType(CmsReduction red, const char method[]);
+PetscErrorCode CmsReductionSetFromOptions(CmsReduction red);
+/* Build the raw basis, project, orthonormalize (if on) and check. */
+PetscErrorCode CmsReductionCompute(CmsReduction red, CmsTimer *timer);
+PetscErrorCode CmsReductionDestroy(CmsReduction *red);
+
+/* Building blocks shared by the methods. */
+PetscErrorCode CmsReductionProject(CmsReduction red);
+PetscErrorCode CmsReductionOrthonormalize(CmsReduction red);
+PetscErrorCode CmsReductionRawAsFinal(CmsReduction red);
+PetscErrorCode CmsReductionCheck(CmsReduction red);
+PetscErrorCode CmsBasisFixSigns(Mat V, Vec w, PetscReal flip[]);
+PetscErrorCode CmsReductionAllocRaw(CmsReduction red, PetscInt nb, PetscInt nr);
+PetscErrorCode CmsDenseLocalGram(Mat A, Mat B, PetscReal G[]);
+
+/* The registered methods. */
+PetscErrorCode CmsReductionCreate_CB(CmsReduction red);
+PetscErrorCode CmsReductionCreate_Modal(CmsReduction red);
+
+/* ---------------------------------------------------------------------------------------
+   Output
+   --------------------------------------------------------------------------------------- */
+PetscErrorCode CmsOutputWrite(const char path[], CmsModel model, CmsReduction red, const CmsTimer *timer, PetscLogDouble t_total);
+PetscErrorCode CmsSummaryPrint(MPI_Comm comm, CmsModel model, CmsReduction red, const CmsTimer *timer, PetscLogDouble t_total);

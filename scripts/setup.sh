@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Install the Debian 12 packages flexcms needs to build, run and test. Idempotent.
+set -euo pipefail
+pkgs=(build-essential cmake pkg-config
+      petsc-dev slepc-dev libmetis-dev
+      openmpi-bin libopenmpi-dev libhdf5-openmpi-dev
+      libopenblas-dev libopenblas0-pthread
+      gmsh python3-numpy python3-h5py python3-matplotlib)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO=sudo
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+# Debian defaults to the reference BLAS; make OpenBLAS the provider of libblas/liblapack
+# (MUMPS factorizations are 3-7x faster with it).
+arch=$(dpkg-architecture -qDEB_HOST_MULTIARCH 2>/dev/null || echo x86_64-linux-gnu)
+for lib in libblas.so.3 liblapack.so.3; do
+  alt="${lib}-${arch}"
+  cand=$(update-alternatives --list "$alt" 2>/dev/null | grep openblas | head -n1 || true)
+  [ -n "$cand" ] && $SUDO update-alternatives --set "$alt" "$cand" >/dev/null
+done
+echo "setup: done ($(update-alternatives --query libblas.so.3-${arch} 2>/dev/null | awk '/^Value:/{print $2}'))"

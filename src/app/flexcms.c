@@ -1,0 +1,162 @@
+/* flexcms: the thin executable. Parse options, run the stages, print the summary. */
+#include <signal.h>
+#include <unistd.h>
+#include "flexcms.h"
+#include "cms_h5.h"
+
+static const char help[] = "flexcms: Craig-Bampton and modal reduction of solid finite-element models for multibody simulation.\n"
+                           "Usage: mpirun -n N flexcms -options_file job.yml  (or the options below on the command line)\n"
+                           "  -mesh file.msh                    Gmsh MSH 4.1 mesh (ASCII or binary)\n"
+                           "  -material_E, -material_nu, -material_rho   isotropic material of every volume\n"
+                           "  -material_<group>_E (_nu, _rho)   override for one physical volume group\n"
+                           "  -fix group[:xyz],...              fixed supports   -interface group,...  boundary DOF\n"
+                           "  -cms_method cb|modal  -cms_nmodes N  -output file.h5  -write_matrices DIR\n"
+                           "Solver objects: -factor_ (the shared MUMPS factorization: -factor_mat_mumps_icntl_7 ...),\n"
+                           "  -fixed_ (Craig-Bampton fixed-boundary EPS), -free_ (modal EPS), e.g. -fixed_eps_tol 1e-12.\n"
+                           "Exit codes: 0 ok, 1 internal error, 2 bad input, 3 numerical failure, 4 output not written.\n";
+
+static PetscBool cms_traceback = PETSC_FALSE;
+
+/* Concise error messages: the first message of an error, without PETSc's traceback (unless
+   -cms_traceback). */
+static PetscErrorCode CmsErrorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n, PetscErrorType p, const char *mess, void *ctx)
+{
+  PetscMPIInt rank = 0, size = 1;
+
+  if (cms_traceback) return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, mess, ctx);
+  if (p != PETSC_ERROR_INITIAL) return n;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  MPI_Comm_size(PETSC_COMM_WORLD, &size);
+  if (size > 1) fprintf(stderr, "[%d] ", (int)rank);
+  if (mess && mess[0]) fprintf(stderr, "flexcms: error: %s\n", mess);
+  else fprintf(stderr, "flexcms: error %d in %s() at %s:%d\n", (int)n, fun, file, line);
+  fflush(stderr);
+  return n;
+}
+
+static void CmsSignalHandler(int sig)
+{
+  (void)CmsH5AbortAll();
+  signal(sig, SIG_DFL);
+  raise(sig);
+}
+
+static PetscErrorCode CheckUnusedOptions(MPI_Comm comm, PetscBool strict)
+{
+  PetscInt n, nleft;
+  char   **names, **values;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsLeftGet(NULL, &n, &names, &values));
+  nleft = n;
+  for (PetscInt i = 0; i < n; i++) PetscCall(PetscFPrintf(comm, PETSC_STDERR, "flexcms: %s: option -%s%s%s was not used (misspelled or not applicable)\n", strict ? "error" : "warning", names[i], values[i] ? " " : "", values[i] ? values[i] : ""));
+  PetscCall(PetscOptionsLeftRestore(NULL, &n, &names, &values));
+  PetscCheck(!(strict && nleft), comm, PETSC_ERR_USER_INPUT, "%" PetscInt_FMT " unused option(s) with -cms_strict_options", nleft);
+  PetscFunctionReturn(0);
+}
+
+/* Fail before any computation when the result could not be written: its directory must exist
+   and be writable. */
+static PetscErrorCode CheckOutputDirectory(MPI_Comm comm, const char output[])
+{
+  char  dir[PETSC_MAX_PATH_LEN];
+  char *slash;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscStrncpy(dir, output, sizeof(dir)));
+  slash = strrchr(dir, '/');
+  if (slash) *slash = 0;
+  else PetscCall(PetscStrncpy(dir, ".", sizeof(dir)));
+  if (!dir[0]) PetscCall(PetscStrncpy(dir, "/", sizeof(dir)));
+  PetscCheck(access(dir, W_OK) == 0, comm, PETSC_ERR_USER_INPUT, "-output %s: directory %s does not exist or is not writable", output, dir);
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Run(PetscLogDouble t_start)
+{
+  MPI_Comm       comm = PETSC_COMM_WORLD;
+  CmsTimer       timer;
+  CmsModel       model = NULL;
+  CmsReduction   red   = NULL;
+  IS             is_b;
+  Vec            w;
+  char           output[PETSC_MAX_PATH_LEN] = "", matdir[PETSC_MAX_PATH_LEN] = "";
+  PetscBool      strict = PETSC_FALSE, summary = PETSC_TRUE, help_only = PETSC_FALSE, wm = PETSC_FALSE;
+  PetscLogDouble t_now;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(&timer, sizeof(timer)));
+  PetscCall(CmsStagesRegister());
+  PetscCall(PetscOptionsHasHelp(NULL, &help_only));
+  PetscCall(CmsProgressSetFromOptions(comm));
+  PetscOptionsBegin(comm, NULL, "flexcms", NULL);
+  PetscCall(PetscOptionsString("-output", "Result file (HDF5), written atomically", NULL, output, output, sizeof(output), NULL));
+  PetscCall(PetscOptionsString("-write_matrices", "Directory for the assembled K, M (PETSc binary) and the DOF map", NULL, matdir, matdir, sizeof(matdir), &wm));
+  PetscCall(PetscOptionsBool("-cms_strict_options", "Unused (misspelled) options are an error instead of a warning", NULL, strict, &strict, NULL));
+  PetscCall(PetscOptionsBool("-cms_summary", "Print the summary table on stdout", NULL, summary, &summary, NULL));
+  PetscCall(PetscOptionsBool("-cms_traceback", "Full PETSc error traceback", NULL, cms_traceback, &cms_traceback, NULL));
+  PetscOptionsEnd();
+
+  PetscCall(CmsModelCreate(comm, &model));
+  PetscCall(CmsModelSetFromOptions(model));
+  PetscCall(CmsReductionCreate(comm, &red));
+  PetscCall(CmsReductionSetFromOptions(red));
+  if (help_only) {
+    PetscCall(CmsReductionDestroy(&red));
+    PetscCall(CmsModelDestroy(&model));
+    PetscFunctionReturn(0);
+  }
+  PetscCheck(output[0], comm, PETSC_ERR_USER_INPUT, "no result file: give -output file.h5");
+  PetscCall(CheckOutputDirectory(comm, output));
+
+  PetscCall(CmsModelSetUp(model, &timer));
+  PetscCall(CmsModelAssemble(model, &timer));
+  if (wm) PetscCall(CmsModelWriteMatrices(model, matdir));
+
+  PetscCall(CmsModelGetBoundaryIS(model, &is_b));
+  PetscCall(CmsModelGetSignWeights(model, &w));
+  PetscCall(CmsReductionSetOperators(red, model->K, model->M, is_b, w));
+  PetscCall(ISDestroy(&is_b));
+  PetscCall(VecDestroy(&w));
+  PetscCall(CmsReductionCompute(red, &timer));
+  PetscCall(CheckUnusedOptions(comm, strict));
+
+  PetscCall(CmsStagePush(&timer, CMS_STAGE_WRITE));
+  PetscCall(PetscTime(&t_now));
+  PetscCall(CmsOutputWrite(output, model, red, &timer, t_now - t_start));
+  PetscCall(CmsStagePop(&timer));
+  PetscCall(PetscTime(&t_now));
+  if (summary) PetscCall(CmsSummaryPrint(comm, model, red, &timer, t_now - t_start));
+  PetscCall(CmsReductionDestroy(&red));
+  PetscCall(CmsModelDestroy(&model));
+  PetscFunctionReturn(0);
+}
+
+int main(int argc, char **argv)
+{
+  PetscErrorCode ierr;
+  PetscLogDouble t_start;
+  PetscMPIInt    size;
+  int            code;
+
+  ierr = SlepcInitialize(&argc, &argv, NULL, help);
+  if (ierr) return CMS_EXIT_INTERNAL;
+  (void)PetscTime(&t_start);
+  (void)PetscOptionsGetBool(NULL, NULL, "-cms_traceback", &cms_traceback, NULL);
+  (void)PetscPushErrorHandler(CmsErrorHandler, NULL);
+  signal(SIGTERM, CmsSignalHandler);
+  signal(SIGINT, CmsSignalHandler);
+  ierr = Run(t_start);
+  if (ierr) {
+    code = CmsExitCodeFromError(ierr);
+    (void)CmsH5AbortAll();
+    (void)MPI_Comm_size(PETSC_COMM_WORLD, &size);
+    fprintf(stderr, "flexcms: failed (exit code %d: %s)\n", code, code == CMS_EXIT_INPUT ? "bad input" : code == CMS_EXIT_NUMERICAL ? "numerical failure" : code == CMS_EXIT_IO ? "output not written" : "internal error");
+    fflush(stderr);
+    if (size > 1) MPI_Abort(PETSC_COMM_WORLD, code);
+    (void)SlepcFinalize();
+    return code;
+  }
+  ierr = SlepcFinalize();
+  return ierr ? CMS_EXIT_INTERNAL : CMS_EXIT_OK;
+}

@@ -1,0 +1,74 @@
+/* Isotropic linear elastic materials from options: -material_{E,nu,rho} for every volume and
+   -material_<group>_{E,nu,rho} to override one physical volume group. */
+#include "flexcms.h"
+
+/* Option-name form of a group name: characters other than alphanumerics, '_' and '-' become '_'. */
+static void OptionName(const char name[], char out[], size_t len)
+{
+  size_t i;
+  for (i = 0; name[i] && i + 1 < len; i++) {
+    char c = name[i];
+    out[i] = ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-') ? c : '_';
+  }
+  out[i] = 0;
+}
+
+static PetscErrorCode CheckMaterial(const CmsMaterial *m, const char who[])
+{
+  PetscFunctionBeginUser;
+  PetscCheck(m->E > 0 && PetscIsNormalReal(m->E), PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "material of %s: Young's modulus E = %g must be positive (set -material_E or -material_<group>_E)", who, (double)m->E);
+  PetscCheck(m->rho > 0 && PetscIsNormalReal(m->rho), PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "material of %s: density rho = %g must be positive (set -material_rho or -material_<group>_rho)", who, (double)m->rho);
+  PetscCheck(m->nu > -1.0 && m->nu < 0.5, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "material of %s: Poisson ratio nu = %g must lie in (-1, 0.5) (set -material_nu or -material_<group>_nu)", who, (double)m->nu);
+  PetscFunctionReturn(0);
+}
+
+/* model->mat[g] for every group g (only volume groups are used) and model->mat[ngroups], the
+   default for elements outside any volume group. Values not given are NaN and rejected when
+   an element uses them (CmsMaterialsCheckUsed). */
+PetscErrorCode CmsMaterialsSetFromOptions(CmsModel model)
+{
+  CmsMaterial def = {PETSC_MAX_REAL, PETSC_MAX_REAL, PETSC_MAX_REAL};
+  PetscInt    ng  = model->ngroups;
+
+  PetscFunctionBeginUser;
+  def.E = def.nu = def.rho = -1.0;
+  PetscOptionsBegin(model->comm, NULL, "flexcms materials", NULL);
+  PetscCall(PetscOptionsReal("-material_E", "Young's modulus of every volume (stress units of the mesh)", NULL, def.E, &def.E, NULL));
+  PetscCall(PetscOptionsReal("-material_nu", "Poisson ratio of every volume", NULL, def.nu, &def.nu, NULL));
+  PetscCall(PetscOptionsReal("-material_rho", "Density of every volume (mass per volume)", NULL, def.rho, &def.rho, NULL));
+  PetscCall(PetscOptionsName("-material_<group>_{E,nu,rho}", "Override E, nu or rho for one physical volume group", NULL, NULL));
+  PetscOptionsEnd();
+  model->nmat = ng + 1;
+  PetscCall(PetscFree2(model->mat, model->mat_name));
+  PetscCall(PetscMalloc2(ng + 1, &model->mat, ng + 1, &model->mat_name));
+  for (PetscInt g = 0; g <= ng; g++) {
+    model->mat[g] = def;
+    if (g == ng) {
+      PetscCall(PetscStrncpy(model->mat_name[g], "elements outside any volume group", CMS_NAME_LEN));
+      continue;
+    }
+    PetscCall(PetscSNPrintf(model->mat_name[g], CMS_NAME_LEN, "volume group \"%s\"", model->group_name[g]));
+    if (model->group_dim[g] != 3) continue;
+    {
+      char        oname[CMS_NAME_LEN], opt[CMS_NAME_LEN + 32];
+      const char *field[3] = {"E", "nu", "rho"};
+      PetscReal  *val[3]   = {&model->mat[g].E, &model->mat[g].nu, &model->mat[g].rho};
+
+      OptionName(model->group_name[g], oname, sizeof(oname));
+      for (PetscInt k = 0; k < 3; k++) {
+        PetscCall(PetscSNPrintf(opt, sizeof(opt), "-material_%s_%s", oname, field[k]));
+        PetscCall(PetscOptionsGetReal(NULL, NULL, opt, val[k], NULL));
+      }
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+/* Validate the materials that elements of this model actually use (used[m] nonzero). */
+PetscErrorCode CmsMaterialsCheckUsed(CmsModel model, const PetscInt used[])
+{
+  PetscFunctionBeginUser;
+  for (PetscInt m = 0; m < model->nmat; m++)
+    if (used[m]) PetscCall(CheckMaterial(&model->mat[m], model->mat_name[m]));
+  PetscFunctionReturn(0);
+}

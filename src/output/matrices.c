@@ -1,0 +1,39 @@
+/* -write_matrices DIR: the assembled K and M in PETSc binary format (readable by MatLoad, SLEPc's
+   examples, or PETSc's python tools) with the DOF map as text. */
+#include <sys/stat.h>
+#include "flexcms.h"
+
+PetscErrorCode CmsModelWriteMatrices(CmsModel model, const char dir[])
+{
+  PetscViewer v;
+  char        path[PETSC_MAX_PATH_LEN];
+  PetscMPIInt rank;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(model->comm, &rank));
+  if (!rank) (void)mkdir(dir, 0777);
+  PetscCallMPI(MPI_Barrier(model->comm));
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/K.petsc", dir));
+  PetscCall(PetscViewerBinaryOpen(model->comm, path, FILE_MODE_WRITE, &v));
+  PetscCall(MatView(model->K, v));
+  PetscCall(PetscViewerDestroy(&v));
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/M.petsc", dir));
+  PetscCall(PetscViewerBinaryOpen(model->comm, path, FILE_MODE_WRITE, &v));
+  PetscCall(MatView(model->M, v));
+  PetscCall(PetscViewerDestroy(&v));
+  /* equation -> node, component, coordinates, boundary flag; one line per free DOF, in order */
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/dofmap.csv", dir));
+  PetscCall(PetscViewerASCIIOpen(model->comm, path, &v));
+  PetscCall(PetscViewerASCIIPrintf(v, "equation,node,component,x,y,z,boundary\n"));
+  PetscCall(PetscViewerASCIIPushSynchronized(v));
+  for (PetscInt a = 0; a < model->nnodes; a++)
+    for (PetscInt c = 0; c < model->ncomp; c++) {
+      PetscInt eq = model->node_eq[a * model->ncomp + c];
+      if (eq < 0) continue;
+      PetscCall(PetscViewerASCIISynchronizedPrintf(v, "%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT ",%.17g,%.17g,%.17g,%d\n", eq, model->node_ids[a], c, (double)model->coords[3 * a], (double)model->coords[3 * a + 1], (double)model->coords[3 * a + 2], (int)model->eq_boundary[eq - model->eq_start]));
+    }
+  PetscCall(PetscViewerFlush(v));
+  PetscCall(PetscViewerASCIIPopSynchronized(v));
+  PetscCall(PetscViewerDestroy(&v));
+  PetscFunctionReturn(0);
+}

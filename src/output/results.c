@@ -1,0 +1,190 @@
+/* The results file (HDF5, schema in the README), written in parallel and atomically. */
+#include <slepcversion.h>
+#include "flexcms.h"
+#include "cms_h5.h"
+
+/* Mode-major block [nf][local dofs] of the final shapes, fixed DOFs as zeros, /dofs order. */
+static PetscErrorCode ShapesLocal(CmsModel model, Mat Phi, PetscInt nf, PetscReal **out)
+{
+  const PetscScalar *p;
+  PetscInt           nc = model->ncomp, nd = model->nnodes * nc, ld;
+  PetscReal         *s;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(PetscMax(nf * nd, 1), &s));
+  PetscCall(MatDenseGetLDA(Phi, &ld));
+  PetscCall(MatDenseGetArrayRead(Phi, &p));
+  for (PetscInt j = 0; j < nf; j++)
+    for (PetscInt k = 0; k < nd; k++) {
+      PetscInt eq     = model->node_eq[k];
+      s[j * nd + k] = eq >= 0 ? PetscRealPart(p[(eq - model->eq_start) + j * ld]) : 0.0;
+    }
+  PetscCall(MatDenseRestoreArrayRead(Phi, &p));
+  *out = s;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode WriteMeshAndDofs(CmsH5 h5, CmsModel model)
+{
+  PetscInt   nc = model->ncomp, nn = model->nnodes, nd = nn * nc;
+  PetscInt   g2[2] = {model->nnodes_global, 3}, s2[2] = {model->node_start, 0}, c2[2] = {nn, 3};
+  PetscInt   gd = model->nnodes_global * nc, sd = model->node_start * nc;
+  PetscInt  *dn, *dc, *deq, *db;
+
+  PetscFunctionBeginUser;
+  PetscCall(CmsH5WriteReal(h5, "/mesh/coordinates", 2, g2, s2, c2, model->coords));
+  PetscCall(CmsH5WriteInt(h5, "/mesh/node_ids", 1, &g2[0], &s2[0], &c2[0], model->node_ids));
+  PetscCall(PetscMalloc4(nd, &dn, nd, &dc, nd, &deq, nd, &db));
+  for (PetscInt a = 0; a < nn; a++)
+    for (PetscInt c = 0; c < nc; c++) {
+      PetscInt k = a * nc + c, eq = model->node_eq[k];
+      dn[k]      = model->node_ids[a];
+      dc[k]      = c;
+      deq[k]     = eq;
+      db[k]      = eq >= 0 ? (PetscInt)model->eq_boundary[eq - model->eq_start] : 0;
+    }
+  PetscCall(CmsH5WriteInt(h5, "/dofs/node", 1, &gd, &sd, &nd, dn));
+  PetscCall(CmsH5WriteInt(h5, "/dofs/component", 1, &gd, &sd, &nd, dc));
+  PetscCall(CmsH5WriteInt(h5, "/dofs/equation", 1, &gd, &sd, &nd, deq));
+  PetscCall(CmsH5WriteInt(h5, "/dofs/boundary", 1, &gd, &sd, &nd, db));
+  PetscCall(CmsH5SetAttrString(h5, "/dofs", "components", "0 ux, 1 uy, 2 uz (3 rx, 4 ry, 5 rz for 6-DOF nodes)"));
+  PetscCall(PetscFree4(dn, dc, deq, db));
+  PetscFunctionReturn(0);
+}
+
+/* /reduced/boundary_dof[k]: the /dofs index of the boundary DOF of constraint-mode column k. */
+static PetscErrorCode WriteBoundaryDofs(CmsH5 h5, CmsModel model, CmsReduction red)
+{
+  PetscInt *bd, nb = 0, bstart = 0, nc = model->ncomp;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(PetscMax(model->neq, 1), &bd));
+  for (PetscInt k = 0; k < model->nnodes * nc; k++) {
+    PetscInt eq = model->node_eq[k];
+    if (eq >= 0 && model->eq_boundary[eq - model->eq_start]) bd[nb++] = (model->node_start * nc) + k;
+  }
+  PetscCallMPI(MPI_Exscan(&nb, &bstart, 1, MPIU_INT, MPI_SUM, model->comm));
+  {
+    PetscMPIInt rank;
+    PetscCallMPI(MPI_Comm_rank(model->comm, &rank));
+    if (!rank) bstart = 0;
+  }
+  if (red->nb == model->nboundary_global && red->nb > 0) PetscCall(CmsH5WriteInt(h5, "/reduced/boundary_dof", 1, &red->nb, &bstart, &nb, bd));
+  PetscCall(PetscFree(bd));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode WriteAttributes(CmsH5 h5, CmsModel model, CmsReduction red, const CmsTimer *timer, PetscLogDouble t_total)
+{
+  char        buf[1024], *all;
+  PetscMPIInt size;
+  PetscInt    iv;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(model->comm, &size));
+  PetscCall(CmsH5SetAttrString(h5, "/", "program", "flexcms " FLEXCMS_VERSION));
+  PetscCall(CmsH5SetAttrString(h5, "/", "method", red->method));
+  PetscCall(CmsH5SetAttrString(h5, "/", "mesh", model->mesh_path));
+  PetscCall(PetscGetVersion(buf, sizeof(buf)));
+  PetscCall(CmsH5SetAttrString(h5, "/", "petsc_version", buf));
+  PetscCall(PetscSNPrintf(buf, sizeof(buf), "SLEPc %d.%d.%d", SLEPC_VERSION_MAJOR, SLEPC_VERSION_MINOR, SLEPC_VERSION_SUBMINOR));
+  PetscCall(CmsH5SetAttrString(h5, "/", "slepc_version", buf));
+  PetscCall(CmsBlasName(buf, sizeof(buf)));
+  PetscCall(CmsH5SetAttrString(h5, "/", "blas", buf));
+  PetscCall(PetscOptionsGetAll(NULL, &all));
+  PetscCall(CmsH5SetAttrString(h5, "/", "options", all));
+  PetscCall(PetscFree(all));
+  iv = size;
+  PetscCall(CmsH5SetAttrInt(h5, "/", "ranks", 1, &iv));
+  PetscCall(CmsH5SetAttrInt(h5, "/", "boundary_dofs", 1, &red->nb));
+  PetscCall(CmsH5SetAttrInt(h5, "/", "free_dofs", 1, &model->neq_global));
+  PetscCall(CmsH5SetAttrInt(h5, "/", "fixed_dofs", 1, &model->nfixed_global));
+  PetscCall(CmsH5SetAttrInt(h5, "/", "nmodes_requested", 1, &red->nmodes));
+  iv = red->orthonormalize;
+  PetscCall(CmsH5SetAttrInt(h5, "/", "orthonormalized", 1, &iv));
+  PetscCall(CmsH5SetAttrReal(h5, "/", "mass", 1, &model->mass_total));
+  PetscCall(CmsH5SetAttrString(h5, "/", "units", "those of the mesh and material options (consistent system); frequency in Hz, eigenvalue in (rad/s)^2"));
+  for (PetscInt s = 0; s < CMS_NSTAGES; s++) {
+    PetscReal v = timer->wall[s];
+    PetscCall(CmsH5SetAttrReal(h5, "/timing", CmsStageNames[s], 1, &v));
+  }
+  {
+    PetscReal v = t_total;
+    PetscCall(CmsH5SetAttrReal(h5, "/timing", "total", 1, &v));
+    v = red->factor_time;
+    PetscCall(CmsH5SetAttrReal(h5, "/timing", "numeric_factorization", 1, &v));
+  }
+  PetscCall(CmsH5SetAttrInt(h5, "/timing", "numeric_factorizations", 1, &red->nfactor));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode WriteAll(CmsH5 h5, CmsModel model, CmsReduction red, const CmsTimer *timer, PetscLogDouble t_total)
+{
+  PetscInt     nf = red->nf, nr = red->nr, nc = model->ncomp;
+  PetscReal   *shapes, *freq, *rowq;
+  PetscInt    *en;
+  const char **kinds;
+
+  PetscFunctionBeginUser;
+  PetscCall(WriteAttributes(h5, model, red, timer, t_total));
+  PetscCall(WriteMeshAndDofs(h5, model));
+  /* modes */
+  PetscCall(PetscMalloc3(nf, &freq, nf, &en, PetscMax(nr, nf), &kinds));
+  for (PetscInt j = 0; j < nf; j++) {
+    freq[j]  = PetscSqrtReal(PetscMax(red->lambda[j], 0.0)) / (2 * PETSC_PI);
+    en[j]    = red->enabled[j];
+    kinds[j] = CmsModeKindNames[red->kind[j]];
+  }
+  PetscCall(CmsH5WriteRealReplicated(h5, "/modes/frequency", 1, &nf, freq));
+  PetscCall(CmsH5WriteRealReplicated(h5, "/modes/eigenvalue", 1, &nf, red->lambda));
+  PetscCall(CmsH5WriteRealReplicated(h5, "/modes/generalized_mass", 1, &nf, red->gen_mass));
+  PetscCall(CmsH5WriteRealReplicated(h5, "/modes/generalized_stiffness", 1, &nf, red->gen_stiff));
+  PetscCall(CmsH5WriteRealReplicated(h5, "/modes/residual", 1, &nf, red->residual));
+  PetscCall(CmsH5WriteIntReplicated(h5, "/modes/enabled", 1, &nf, en));
+  PetscCall(CmsH5WriteStrings(h5, "/modes/kind", nf, kinds));
+  PetscCall(CmsH5SetAttrReal(h5, "/modes", "orthogonality_mass", 1, &red->orth_mass));
+  PetscCall(CmsH5SetAttrReal(h5, "/modes", "orthogonality_stiffness", 1, &red->orth_stiff));
+  PetscCall(CmsH5SetAttrInt(h5, "/modes", "rigid_modes", 1, &red->nrigid));
+  PetscCall(CmsH5SetAttrInt(h5, "/modes", "dependent_removed", 1, &red->ndependent));
+  {
+    PetscInt g[2] = {nf, model->nnodes_global * nc}, s[2] = {0, model->node_start * nc}, c[2] = {nf, model->nnodes * nc};
+    PetscCall(ShapesLocal(model, red->Phi, nf, &shapes));
+    PetscCall(CmsH5WriteReal(h5, "/modes/shapes", 2, g, s, c, shapes));
+    PetscCall(PetscFree(shapes));
+  }
+  /* reduced (raw CMS) model and the transformation to the final coordinates */
+  {
+    PetscInt d2[2] = {nr, nr}, dq[2] = {nr, nf};
+    PetscCall(CmsH5WriteRealReplicated(h5, "/reduced/stiffness", 2, d2, red->Khat));
+    PetscCall(CmsH5WriteRealReplicated(h5, "/reduced/mass", 2, d2, red->Mhat));
+    PetscCall(PetscMalloc1(PetscMax(nr * nf, 1), &rowq));
+    for (PetscInt i = 0; i < nr; i++)
+      for (PetscInt j = 0; j < nf; j++) rowq[i * nf + j] = red->Q[i + j * nr];
+    PetscCall(CmsH5WriteRealReplicated(h5, "/reduced/transformation", 2, dq, rowq));
+    PetscCall(PetscFree(rowq));
+    for (PetscInt j = 0; j < nr; j++) kinds[j] = CmsRawKindNames[red->raw_kind[j]];
+    PetscCall(CmsH5WriteStrings(h5, "/reduced/kind", nr, kinds));
+    PetscCall(CmsH5WriteRealReplicated(h5, "/reduced/eigenvalue", 1, &nr, red->raw_lambda));
+    PetscCall(CmsH5WriteRealReplicated(h5, "/reduced/eigen_residual", 1, &nr, red->raw_resid));
+    PetscCall(WriteBoundaryDofs(h5, model, red));
+  }
+  PetscCall(PetscFree3(freq, en, kinds));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsOutputWrite(const char path[], CmsModel model, CmsReduction red, const CmsTimer *timer, PetscLogDouble t_total)
+{
+  CmsH5          h5 = NULL;
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  ierr = CmsH5Create(model->comm, path, &h5);
+  PetscCheck(!ierr, model->comm, PETSC_ERR_FILE_WRITE, "cannot create the result file %s", path);
+  ierr = WriteAll(h5, model, red, timer, t_total);
+  if (ierr) {
+    PetscCall(CmsH5Abort(&h5));
+    SETERRQ(model->comm, ierr == PETSC_ERR_FILE_WRITE ? ierr : PETSC_ERR_FILE_WRITE, "writing %s failed; the previous file (if any) is untouched", path);
+  }
+  PetscCall(CmsH5Commit(&h5));
+  PetscFunctionReturn(0);
+}

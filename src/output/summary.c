@@ -1,0 +1,35 @@
+/* The short summary on stdout: sizes, per-stage times, and per mode its frequency, kind and
+   residual. */
+#include "flexcms.h"
+
+PetscErrorCode CmsSummaryPrint(MPI_Comm comm, CmsModel model, CmsReduction red, const CmsTimer *timer, PetscLogDouble t_total)
+{
+  PetscMPIInt size;
+  char        blas[64], types[256] = "";
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCall(CmsBlasName(blas, sizeof(blas)));
+  for (PetscInt t = 0; t < CMS_ELEM_NTYPES; t++)
+    if (model->elem_type_count[t]) {
+      char b[64];
+      PetscCall(PetscSNPrintf(b, sizeof(b), "%s%" PetscInt_FMT " %s", types[0] ? ", " : "", model->elem_type_count[t], CmsElemTypeNames[t]));
+      PetscCall(PetscStrlcat(types, b, sizeof(types)));
+    }
+  PetscCall(PetscPrintf(comm, "flexcms %s: %s on %d rank(s), BLAS: %s\n", FLEXCMS_VERSION, red->method, (int)size, blas));
+  PetscCall(PetscPrintf(comm, "  mesh %s: %" PetscInt_FMT " nodes, %" PetscInt_FMT " elements (%s), mass %.6g\n", model->mesh_path, model->nnodes_global, model->nelems_global, types, (double)model->mass_total));
+  PetscCall(PetscPrintf(comm, "  DOF: %" PetscInt_FMT " free, %" PetscInt_FMT " fixed, %" PetscInt_FMT " boundary; raw basis %" PetscInt_FMT " (%" PetscInt_FMT " constraint + %" PetscInt_FMT " normal), final %" PetscInt_FMT " modes\n", model->neq_global, model->nfixed_global, model->nboundary_global, red->nr, red->nb, red->nr - red->nb, red->nf));
+  PetscCall(PetscPrintf(comm, "  numeric factorizations: %" PetscInt_FMT " (%.3f s)%s\n", red->nfactor, red->factor_time, red->shift != 0 ? "" : ""));
+  if (red->shift != 0) PetscCall(PetscPrintf(comm, "  shift sigma = %.6e (rad/s)^2\n", (double)red->shift));
+  PetscCall(PetscPrintf(comm, "  stage times [s]:"));
+  for (PetscInt s = 0; s < CMS_NSTAGES; s++)
+    if (timer->wall[s] > 0) PetscCall(PetscPrintf(comm, " %s %.3f,", CmsStageNames[s], timer->wall[s]));
+  PetscCall(PetscPrintf(comm, " total %.3f\n", t_total));
+  if (red->orthonormalize) PetscCall(PetscPrintf(comm, "  orthogonality: max|Phi'M Phi - I| = %.3e, max|Phi'K Phi - Lambda|/max(lambda) = %.3e; rigid modes %" PetscInt_FMT ", dependent removed %" PetscInt_FMT "\n", (double)red->orth_mass, (double)red->orth_stiff, red->nrigid, red->ndependent));
+  PetscCall(PetscPrintf(comm, "  %5s %16s %-10s %-7s %12s\n", "mode", "frequency [Hz]", "kind", "enabled", "residual"));
+  for (PetscInt j = 0; j < red->nf; j++) {
+    PetscReal f = PetscSqrtReal(PetscMax(red->lambda[j], 0.0)) / (2 * PETSC_PI);
+    PetscCall(PetscPrintf(comm, "  %5" PetscInt_FMT " %16.8g %-10s %-7s %12.3e\n", j + 1, (double)f, CmsModeKindNames[red->kind[j]], red->enabled[j] ? "yes" : "no", (double)red->residual[j]));
+  }
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,110 @@
+/* Dense-basis kernels shared by the methods: Gram products, projection, sign convention. */
+#include "flexcms.h"
+#include <petscblaslapack.h>
+
+/* G = A^T B (na x nb, column-major, replicated) for dense A, B with the same row layout:
+   local BLAS product, then a sum over ranks. */
+PetscErrorCode CmsDenseLocalGram(Mat A, Mat B, PetscReal G[])
+{
+  const PetscScalar *a, *b;
+  PetscInt           m, na, nb, lda, ldb;
+  PetscBLASInt       bm, bna, bnb, blda, bldb;
+  PetscScalar        one = 1, zero = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetLocalSize(A, &m, NULL));
+  PetscCall(MatGetSize(A, NULL, &na));
+  PetscCall(MatGetSize(B, NULL, &nb));
+  PetscCall(MatDenseGetLDA(A, &lda));
+  PetscCall(MatDenseGetLDA(B, &ldb));
+  PetscCall(MatDenseGetArrayRead(A, &a));
+  PetscCall(MatDenseGetArrayRead(B, &b));
+  PetscCall(PetscArrayzero(G, na * nb));
+  if (m > 0 && na > 0 && nb > 0) {
+    PetscCall(PetscBLASIntCast(m, &bm));
+    PetscCall(PetscBLASIntCast(na, &bna));
+    PetscCall(PetscBLASIntCast(nb, &bnb));
+    PetscCall(PetscBLASIntCast(PetscMax(lda, 1), &blda));
+    PetscCall(PetscBLASIntCast(PetscMax(ldb, 1), &bldb));
+    PetscCallBLAS("BLASgemm", BLASgemm_("T", "N", &bna, &bnb, &bm, &one, a, &blda, b, &bldb, &zero, G, &bna));
+  }
+  PetscCall(MatDenseRestoreArrayRead(A, &a));
+  PetscCall(MatDenseRestoreArrayRead(B, &b));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, G, (PetscMPIInt)(na * nb), MPIU_REAL, MPIU_SUM, PetscObjectComm((PetscObject)A)));
+  PetscFunctionReturn(0);
+}
+
+static void Symmetrize(PetscInt n, PetscReal A[])
+{
+  for (PetscInt j = 0; j < n; j++)
+    for (PetscInt i = j + 1; i < n; i++) {
+      PetscReal s  = 0.5 * (A[i + j * n] + A[j + i * n]);
+      A[i + j * n] = A[j + i * n] = s;
+    }
+}
+
+/* Khat = T^T K T, Mhat = T^T M T (eqs. 15, 16 and 20 of the theory): two sparse-dense products
+   and two local Gram products. */
+PetscErrorCode CmsReductionProject(CmsReduction red)
+{
+  Mat      KT, MT;
+  PetscInt nr = red->nr;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree2(red->Khat, red->Mhat));
+  PetscCall(PetscMalloc2(nr * nr, &red->Khat, nr * nr, &red->Mhat));
+  PetscCall(MatMatMult(red->K, red->T, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &KT));
+  PetscCall(MatMatMult(red->M, red->T, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &MT));
+  PetscCall(CmsDenseLocalGram(red->T, KT, red->Khat));
+  PetscCall(CmsDenseLocalGram(red->T, MT, red->Mhat));
+  Symmetrize(nr, red->Khat);
+  Symmetrize(nr, red->Mhat);
+  PetscCall(MatDestroy(&KT));
+  PetscCall(MatDestroy(&MT));
+  PetscFunctionReturn(0);
+}
+
+/* Deterministic signs: column j is flipped when w^T V_j < 0, w a fixed pseudo-random function of
+   (node id, component), so signs do not depend on the partition. flip[j] = -1 or 1 (optional). */
+PetscErrorCode CmsBasisFixSigns(Mat V, Vec w, PetscReal flip[])
+{
+  PetscScalar       *v;
+  const PetscScalar *wa;
+  PetscReal         *s;
+  PetscInt           m, nc, lda;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetSize(V, NULL, &nc));
+  if (flip)
+    for (PetscInt j = 0; j < nc; j++) flip[j] = 1;
+  if (!w || !nc) PetscFunctionReturn(0);
+  PetscCall(MatGetLocalSize(V, &m, NULL));
+  PetscCall(MatDenseGetLDA(V, &lda));
+  PetscCall(PetscCalloc1(nc, &s));
+  PetscCall(MatDenseGetArray(V, &v));
+  PetscCall(VecGetArrayRead(w, &wa));
+  for (PetscInt j = 0; j < nc; j++)
+    for (PetscInt i = 0; i < m; i++) s[j] += wa[i] * v[i + j * lda];
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, s, (PetscMPIInt)nc, MPIU_REAL, MPIU_SUM, PetscObjectComm((PetscObject)V)));
+  for (PetscInt j = 0; j < nc; j++)
+    if (s[j] < 0) {
+      for (PetscInt i = 0; i < m; i++) v[i + j * lda] = -v[i + j * lda];
+      if (flip) flip[j] = -1;
+    }
+  PetscCall(VecRestoreArrayRead(w, &wa));
+  PetscCall(MatDenseRestoreArray(V, &v));
+  PetscCall(PetscFree(s));
+  PetscFunctionReturn(0);
+}
+
+/* Raw basis storage for a method: kinds, eigenvalues and residuals of nr columns. */
+PetscErrorCode CmsReductionAllocRaw(CmsReduction red, PetscInt nb, PetscInt nr)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree3(red->raw_kind, red->raw_lambda, red->raw_resid));
+  PetscCall(PetscCalloc3(nr, &red->raw_kind, nr, &red->raw_lambda, nr, &red->raw_resid));
+  red->nb = nb;
+  red->nr = nr;
+  for (PetscInt j = 0; j < nr; j++) red->raw_kind[j] = j < nb ? CMS_RAW_CONSTRAINT : CMS_RAW_NORMAL;
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,63 @@
+/* A posteriori checks of the final basis on the full model: relative residual
+   ||K phi - lambda M phi|| / ||K phi|| of every mode (small for converged eigenvectors, large
+   for boundary eigenvectors), and the orthogonality ||Phi^T M Phi - I||, ||Phi^T K Phi - Lambda||. */
+#include "flexcms.h"
+
+PetscErrorCode CmsReductionCheck(CmsReduction red)
+{
+  Mat                KP, MP;
+  const PetscScalar *kp, *mp, *p;
+  PetscInt           nf = red->nf, m, ldk, ldm, ldp;
+  PetscReal         *acc, *GM, *GK, knorm, lmax = 0;
+
+  PetscFunctionBeginUser;
+  red->orth_mass = red->orth_stiff = -1;
+  if (!red->check || !nf) PetscFunctionReturn(0);
+  PetscCall(MatMatMult(red->K, red->Phi, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &KP));
+  PetscCall(MatMatMult(red->M, red->Phi, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &MP));
+  PetscCall(MatGetLocalSize(red->Phi, &m, NULL));
+  PetscCall(PetscCalloc3(3 * nf, &acc, nf * nf, &GM, nf * nf, &GK));
+  PetscCall(MatDenseGetLDA(KP, &ldk));
+  PetscCall(MatDenseGetLDA(MP, &ldm));
+  PetscCall(MatDenseGetLDA(red->Phi, &ldp));
+  PetscCall(MatDenseGetArrayRead(KP, &kp));
+  PetscCall(MatDenseGetArrayRead(MP, &mp));
+  PetscCall(MatDenseGetArrayRead(red->Phi, &p));
+  for (PetscInt j = 0; j < nf; j++)
+    for (PetscInt i = 0; i < m; i++) {
+      PetscReal k = kp[i + j * ldk], r = k - red->lambda[j] * mp[i + j * ldm];
+      acc[3 * j] += r * r;
+      acc[3 * j + 1] += k * k;
+      acc[3 * j + 2] += p[i + j * ldp] * p[i + j * ldp];
+    }
+  PetscCall(MatDenseRestoreArrayRead(KP, &kp));
+  PetscCall(MatDenseRestoreArrayRead(MP, &mp));
+  PetscCall(MatDenseRestoreArrayRead(red->Phi, &p));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, acc, (PetscMPIInt)(3 * nf), MPIU_REAL, MPIU_SUM, red->comm));
+  PetscCall(MatNorm(red->K, NORM_INFINITY, &knorm));
+  PetscCall(CmsDenseLocalGram(red->Phi, MP, GM));
+  PetscCall(CmsDenseLocalGram(red->Phi, KP, GK));
+  for (PetscInt j = 0; j < nf; j++) lmax = PetscMax(lmax, PetscAbsReal(red->lambda[j]));
+  if (red->orthonormalize) {
+    red->orth_mass = red->orth_stiff = 0;
+    for (PetscInt j = 0; j < nf; j++)
+      for (PetscInt i = 0; i < nf; i++) {
+        red->orth_mass  = PetscMax(red->orth_mass, PetscAbsReal(GM[i + j * nf] - (i == j ? 1.0 : 0.0)));
+        red->orth_stiff = PetscMax(red->orth_stiff, PetscAbsReal(GK[i + j * nf] - (i == j ? red->lambda[j] : 0.0)) / (lmax > 0 ? lmax : 1.0));
+      }
+  }
+  for (PetscInt j = 0; j < nf; j++) {
+    red->gen_mass[j]  = GM[j + j * nf];
+    red->gen_stiff[j] = GK[j + j * nf];
+    if (red->kind[j] == CMS_MODE_RIGID) {
+      /* rigid: ||K phi|| relative to ||K|| ||phi|| (the rigid-body energy check) */
+      red->residual[j] = PetscSqrtReal(acc[3 * j + 1]) / (knorm * PetscSqrtReal(acc[3 * j + 2]));
+    } else {
+      red->residual[j] = acc[3 * j + 1] > 0 ? PetscSqrtReal(acc[3 * j]) / PetscSqrtReal(acc[3 * j + 1]) : 0;
+    }
+  }
+  PetscCall(PetscFree3(acc, GM, GK));
+  PetscCall(MatDestroy(&KP));
+  PetscCall(MatDestroy(&MP));
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,114 @@
+/* Craig-Bampton (eq. 14): constraint modes Psi = -K_ii^{-1} K_ib and fixed-boundary normal modes
+   of (K_ii, M_ii), both from ONE numeric factorization of K_ii. */
+#include "flexcms.h"
+
+static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
+{
+  MPI_Comm          comm = red->comm;
+  IS                is_b = red->is_b, is_i;
+  Mat               Kii, Mii, Kib, B, Psi;
+  Vec               wi = NULL;
+  CmsFactor         f;
+  CmsEigenResult    eig;
+  PetscInt          rstart, rend, nb, ni, nm = red->nmodes, nb_loc, ni_loc, bstart = 0, m;
+  const PetscInt   *ib, *ii;
+  PetscScalar      *t;
+  const PetscScalar *psi, *phi;
+  PetscInt          ldt, ldpsi, ldphi;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetOwnershipRange(red->K, &rstart, &rend));
+  PetscCheck(is_b, comm, PETSC_ERR_USER_INPUT, "-cms_method cb needs boundary DOF: give -interface group,...");
+  PetscCall(ISGetSize(is_b, &nb));
+  PetscCheck(nb > 0, comm, PETSC_ERR_USER_INPUT, "-cms_method cb needs boundary DOF: the -interface groups give none");
+  PetscCall(ISComplement(is_b, rstart, rend, &is_i));
+  PetscCall(ISGetSize(is_i, &ni));
+  PetscCheck(ni > 0, comm, PETSC_ERR_USER_INPUT, "-cms_method cb: every free DOF is a boundary DOF, there is no interior");
+  PetscCheck(nm <= ni, comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " exceeds the %" PetscInt_FMT " interior DOF", nm, ni);
+  PetscCall(MatCreateSubMatrix(red->K, is_i, is_i, MAT_INITIAL_MATRIX, &Kii));
+  PetscCall(MatCreateSubMatrix(red->M, is_i, is_i, MAT_INITIAL_MATRIX, &Mii));
+  PetscCall(MatCreateSubMatrix(red->K, is_i, is_b, MAT_INITIAL_MATRIX, &Kib));
+
+  PetscCall(CmsFactorCreate(Kii, "factor_", timer, &f));
+  PetscCall(CmsProgress(comm, "factorization of K_ii (%" PetscInt_FMT " DOF): %.2f s", ni, f.factor_time));
+
+  /* constraint modes: K_ii Psi = -K_ib, in blocks of right-hand sides */
+  PetscCall(CmsStagePush(timer, CMS_STAGE_CONSTRAINT));
+  PetscCall(MatConvert(Kib, MATDENSE, MAT_INITIAL_MATRIX, &B));
+  PetscCall(MatScale(B, -1.0));
+  PetscCall(MatDuplicate(B, MAT_DO_NOT_COPY_VALUES, &Psi));
+  PetscCall(CmsFactorMatSolve(&f, B, Psi, red->block_size, "constraint modes"));
+  PetscCall(MatDestroy(&B));
+  PetscCall(CmsStagePop(timer));
+
+  /* fixed-boundary normal modes on the same factor */
+  PetscCall(CmsStagePush(timer, CMS_STAGE_EIGEN));
+  PetscCall(PetscMemzero(&eig, sizeof(eig)));
+  if (nm > 0) {
+    PetscCall(CmsEigenSolve(&f, Mii, 0.0, nm, 0, NULL, "fixed_", &eig));
+    if (red->sign_w) PetscCall(VecGetSubVector(red->sign_w, is_i, &wi));
+    PetscCall(CmsBasisFixSigns(eig.V, wi, NULL));
+    if (wi) PetscCall(VecRestoreSubVector(red->sign_w, is_i, &wi));
+  }
+  PetscCall(CmsStagePop(timer));
+
+  /* T = [I 0; Psi Phi_in] in the equation numbering, boundary columns first */
+  PetscCall(CmsReductionAllocRaw(red, nb, nb + nm));
+  for (PetscInt j = 0; j < nm; j++) {
+    red->raw_lambda[nb + j] = eig.lambda[j];
+    red->raw_resid[nb + j]  = eig.resid[j];
+  }
+  red->eig_its     = eig.its;
+  red->factor_time = f.factor_time;
+  red->nfactor     = f.nfactor;
+  PetscCall(MatDestroy(&red->T));
+  PetscCall(MatCreateDense(comm, rend - rstart, PETSC_DECIDE, PETSC_DETERMINE, nb + nm, NULL, &red->T));
+  PetscCall(PetscObjectSetName((PetscObject)red->T, "cms_basis"));
+  PetscCall(ISGetLocalSize(is_b, &nb_loc));
+  PetscCall(ISGetLocalSize(is_i, &ni_loc));
+  PetscCallMPI(MPI_Exscan(&nb_loc, &bstart, 1, MPIU_INT, MPI_SUM, comm));
+  {
+    PetscMPIInt rank;
+    PetscCallMPI(MPI_Comm_rank(comm, &rank));
+    if (!rank) bstart = 0;
+  }
+  PetscCall(ISGetIndices(is_b, &ib));
+  PetscCall(ISGetIndices(is_i, &ii));
+  PetscCall(MatDenseGetLDA(red->T, &ldt));
+  PetscCall(MatDenseGetArrayWrite(red->T, &t));
+  m = rend - rstart;
+  PetscCall(PetscArrayzero(t, ldt * (nb + nm)));
+  for (PetscInt k = 0; k < nb_loc; k++) t[(ib[k] - rstart) + (bstart + k) * ldt] = 1.0;
+  PetscCall(MatDenseGetLDA(Psi, &ldpsi));
+  PetscCall(MatDenseGetArrayRead(Psi, &psi));
+  for (PetscInt j = 0; j < nb; j++)
+    for (PetscInt k = 0; k < ni_loc; k++) t[(ii[k] - rstart) + j * ldt] = psi[k + j * ldpsi];
+  PetscCall(MatDenseRestoreArrayRead(Psi, &psi));
+  if (nm > 0) {
+    PetscCall(MatDenseGetLDA(eig.V, &ldphi));
+    PetscCall(MatDenseGetArrayRead(eig.V, &phi));
+    for (PetscInt j = 0; j < nm; j++)
+      for (PetscInt k = 0; k < ni_loc; k++) t[(ii[k] - rstart) + (nb + j) * ldt] = phi[k + j * ldphi];
+    PetscCall(MatDenseRestoreArrayRead(eig.V, &phi));
+  }
+  (void)m;
+  PetscCall(MatDenseRestoreArrayWrite(red->T, &t));
+  PetscCall(ISRestoreIndices(is_b, &ib));
+  PetscCall(ISRestoreIndices(is_i, &ii));
+
+  PetscCall(CmsEigenResultDestroy(&eig));
+  PetscCall(MatDestroy(&Psi));
+  PetscCall(CmsFactorDestroy(&f));
+  PetscCall(MatDestroy(&Kii));
+  PetscCall(MatDestroy(&Mii));
+  PetscCall(MatDestroy(&Kib));
+  PetscCall(ISDestroy(&is_i));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsReductionCreate_CB(CmsReduction red)
+{
+  PetscFunctionBeginUser;
+  red->build = BuildCB;
+  PetscFunctionReturn(0);
+}

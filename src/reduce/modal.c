@@ -1,0 +1,86 @@
+/* Standard modal reduction (eqs. 9-13): the lowest normal modes of the free or supported model.
+   A free part has zero-frequency modes and a singular K, so the factorization is of K - sigma M
+   with a small negative shift sigma (never of K itself). */
+#include "flexcms.h"
+
+/* sigma = -shift_rel * mean_j(K_jj / M_jj): the mean diagonal ratio is of the order of the
+   highest eigenvalue of the mesh, so the shifted matrix is safely positive definite while the
+   shift stays far below the elastic eigenvalues of interest. */
+static PetscErrorCode AutoShift(CmsReduction red, PetscReal *sigma)
+{
+  Vec                dk, dm;
+  const PetscScalar *k, *m;
+  PetscInt           n, N;
+  PetscReal          s = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatCreateVecs(red->K, &dk, NULL));
+  PetscCall(VecDuplicate(dk, &dm));
+  PetscCall(MatGetDiagonal(red->K, dk));
+  PetscCall(MatGetDiagonal(red->M, dm));
+  PetscCall(VecGetLocalSize(dk, &n));
+  PetscCall(VecGetSize(dk, &N));
+  PetscCall(VecGetArrayRead(dk, &k));
+  PetscCall(VecGetArrayRead(dm, &m));
+  for (PetscInt i = 0; i < n; i++) {
+    PetscCheck(PetscRealPart(m[i]) > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "mass matrix has a non-positive diagonal entry at equation %" PetscInt_FMT, i);
+    s += PetscRealPart(k[i]) / PetscRealPart(m[i]);
+  }
+  PetscCall(VecRestoreArrayRead(dk, &k));
+  PetscCall(VecRestoreArrayRead(dm, &m));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &s, 1, MPIU_REAL, MPIU_SUM, red->comm));
+  *sigma = -red->shift_rel * s / N;
+  PetscCall(VecDestroy(&dk));
+  PetscCall(VecDestroy(&dm));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode BuildModal(CmsReduction red, CmsTimer *timer)
+{
+  MPI_Comm       comm = red->comm;
+  Mat            A;
+  CmsFactor      f;
+  CmsEigenResult eig;
+  PetscInt       N, nm = red->nmodes;
+  PetscReal      sigma = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetSize(red->K, &N, NULL));
+  PetscCheck(nm > 0, comm, PETSC_ERR_USER_INPUT, "-cms_method modal needs -cms_nmodes > 0");
+  PetscCheck(nm < N, comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " must be less than the %" PetscInt_FMT " free DOF", nm, N);
+  PetscCall(AutoShift(red, &sigma));
+  red->shift = sigma;
+  PetscCall(MatDuplicate(red->K, MAT_COPY_VALUES, &A));
+  PetscCall(MatAXPY(A, -sigma, red->M, SAME_NONZERO_PATTERN));
+  PetscCall(CmsFactorCreate(A, "factor_", timer, &f));
+  PetscCall(CmsProgress(comm, "factorization of K - sigma M (%" PetscInt_FMT " DOF, sigma = %g): %.2f s", N, (double)sigma, f.factor_time));
+
+  PetscCall(CmsStagePush(timer, CMS_STAGE_EIGEN));
+  PetscCall(CmsEigenSolve(&f, red->M, sigma, nm, 0, NULL, "free_", &eig));
+  PetscCall(CmsBasisFixSigns(eig.V, red->sign_w, NULL));
+  PetscCall(CmsStagePop(timer));
+
+  PetscCall(CmsReductionAllocRaw(red, 0, nm));
+  for (PetscInt j = 0; j < nm; j++) {
+    red->raw_lambda[j] = eig.lambda[j];
+    red->raw_resid[j]  = eig.resid[j];
+  }
+  red->eig_its     = eig.its;
+  red->factor_time = f.factor_time;
+  red->nfactor     = f.nfactor;
+  PetscCall(MatDestroy(&red->T));
+  red->T = eig.V;
+  eig.V  = NULL;
+  PetscCall(PetscObjectSetName((PetscObject)red->T, "cms_basis"));
+  PetscCall(CmsEigenResultDestroy(&eig));
+  PetscCall(CmsFactorDestroy(&f));
+  PetscCall(MatDestroy(&A));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsReductionCreate_Modal(CmsReduction red)
+{
+  PetscFunctionBeginUser;
+  red->build = BuildModal;
+  PetscFunctionReturn(0);
+}

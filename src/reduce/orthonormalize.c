@@ -1,0 +1,170 @@
+/* Orthonormalization of the raw CMS basis (eqs. 21-23): the small dense generalized eigenproblem
+   Khat q = lambda Mhat q turns the raw basis T into an equivalent Mhat-orthonormal basis
+   Phi = T Q in which every mode has a natural frequency. Rigid-body modes are identified by a
+   relative frequency tolerance and disabled; dependent directions of the raw basis (a
+   numerically singular Mhat) are removed and reported, never left to produce spurious modes. */
+#include "flexcms.h"
+#include <petscblaslapack.h>
+
+/* Symmetric eigen-decomposition A = U diag(w) U^T in place (ascending w). */
+static PetscErrorCode DenseSymEig(PetscInt n, PetscReal A[], PetscReal w[])
+{
+  PetscBLASInt bn, lwork, info;
+  PetscReal   *work, wq;
+
+  PetscFunctionBeginUser;
+  if (!n) PetscFunctionReturn(0);
+  PetscCall(PetscBLASIntCast(n, &bn));
+  lwork = -1;
+  PetscCallBLAS("LAPACKsyev", LAPACKsyev_("V", "U", &bn, A, &bn, w, &wq, &lwork, &info));
+  lwork = (PetscBLASInt)wq;
+  PetscCall(PetscMalloc1(lwork, &work));
+  PetscCallBLAS("LAPACKsyev", LAPACKsyev_("V", "U", &bn, A, &bn, w, work, &lwork, &info));
+  PetscCall(PetscFree(work));
+  PetscCheck(info == 0, PETSC_COMM_SELF, PETSC_ERR_LIB, "LAPACK dsyev failed (info %d)", (int)info);
+  PetscFunctionReturn(0);
+}
+
+/* C (m x n) = A (m x k) * B (k x n), column-major. */
+static PetscErrorCode Gemm(const char ta[], PetscInt m, PetscInt n, PetscInt k, const PetscReal A[], PetscInt lda, const PetscReal B[], PetscInt ldb, PetscReal C[], PetscInt ldc)
+{
+  PetscBLASInt bm, bn, bk, blda, bldb, bldc;
+  PetscReal    one = 1, zero = 0;
+
+  PetscFunctionBeginUser;
+  if (!m || !n) PetscFunctionReturn(0);
+  if (!k) {
+    for (PetscInt j = 0; j < n; j++)
+      for (PetscInt i = 0; i < m; i++) C[i + j * ldc] = 0;
+    PetscFunctionReturn(0);
+  }
+  PetscCall(PetscBLASIntCast(m, &bm));
+  PetscCall(PetscBLASIntCast(n, &bn));
+  PetscCall(PetscBLASIntCast(k, &bk));
+  PetscCall(PetscBLASIntCast(PetscMax(lda, 1), &blda));
+  PetscCall(PetscBLASIntCast(PetscMax(ldb, 1), &bldb));
+  PetscCall(PetscBLASIntCast(PetscMax(ldc, 1), &bldc));
+  PetscCallBLAS("BLASgemm", BLASgemm_(ta, "N", &bm, &bn, &bk, &one, A, &blda, B, &bldb, &zero, C, &bldc));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode AllocFinal(CmsReduction red, PetscInt nf)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree4(red->lambda, red->gen_mass, red->gen_stiff, red->residual));
+  PetscCall(PetscFree2(red->kind, red->enabled));
+  PetscCall(PetscMalloc4(nf, &red->lambda, nf, &red->gen_mass, nf, &red->gen_stiff, nf, &red->residual));
+  PetscCall(PetscMalloc2(nf, &red->kind, nf, &red->enabled));
+  red->nf = nf;
+  for (PetscInt j = 0; j < nf; j++) red->residual[j] = -1;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
+{
+  PetscInt           nr = red->nr, nf = 0, m, ldt;
+  PetscReal         *d, *Ms, *s, *W, *KW, *Kw, *lam, smax = 0, lmax = 0, lcut = 0, rtol2, *flip;
+  const PetscScalar *t;
+  PetscScalar       *phi;
+
+  PetscFunctionBeginUser;
+  PetscCheck(nr > 0, red->comm, PETSC_ERR_USER_INPUT, "the raw basis is empty: nothing to orthonormalize");
+  PetscCall(PetscMalloc6(nr, &d, nr * nr, &Ms, nr, &s, nr * nr, &W, nr * nr, &KW, nr, &lam));
+  /* diagonal scaling D = diag(Mhat)^{-1/2}: unit diagonal keeps the decomposition accurate when
+     constraint and normal modes have very different generalized masses */
+  for (PetscInt i = 0; i < nr; i++) {
+    PetscReal mii = red->Mhat[i + i * nr];
+    d[i]          = mii > 0 ? 1.0 / PetscSqrtReal(mii) : 0.0;
+  }
+  for (PetscInt j = 0; j < nr; j++)
+    for (PetscInt i = 0; i < nr; i++) Ms[i + j * nr] = d[i] * red->Mhat[i + j * nr] * d[j];
+  PetscCall(DenseSymEig(nr, Ms, s));
+  for (PetscInt i = 0; i < nr; i++) smax = PetscMax(smax, s[i]);
+  /* W = D U_k S_k^{-1/2} over the independent directions */
+  for (PetscInt j = 0; j < nr; j++) {
+    if (!(s[j] > red->dependent_tol * smax)) continue;
+    for (PetscInt i = 0; i < nr; i++) W[i + nf * nr] = d[i] * Ms[i + j * nr] / PetscSqrtReal(s[j]);
+    nf++;
+  }
+  red->ndependent = nr - nf;
+  if (red->ndependent) PetscCall(CmsProgress(red->comm, "orthonormalization: %" PetscInt_FMT " dependent direction(s) of the raw basis removed (reduced mass singular to %g)", red->ndependent, (double)red->dependent_tol));
+  PetscCheck(nf > 0, red->comm, PETSC_ERR_NOT_CONVERGED, "orthonormalization: the reduced mass matrix is zero");
+  /* Kw = W^T Khat W, then its eigenvectors Z: Q = W Z */
+  PetscCall(Gemm("N", nr, nf, nr, red->Khat, nr, W, nr, KW, nr));
+  PetscCall(PetscMalloc1(nf * nf, &Kw));
+  PetscCall(Gemm("T", nf, nf, nr, W, nr, KW, nr, Kw, nf));
+  for (PetscInt j = 0; j < nf; j++)
+    for (PetscInt i = j + 1; i < nf; i++) Kw[i + j * nf] = Kw[j + i * nf] = 0.5 * (Kw[i + j * nf] + Kw[j + i * nf]);
+  PetscCall(DenseSymEig(nf, Kw, lam));
+  PetscCall(PetscFree(red->Q));
+  PetscCall(PetscMalloc1(nr * nf, &red->Q));
+  PetscCall(Gemm("N", nr, nf, nf, W, nr, Kw, nf, red->Q, nr));
+
+  /* Phi = T Q on the local rows */
+  PetscCall(MatDestroy(&red->Phi));
+  PetscCall(MatGetLocalSize(red->T, &m, NULL));
+  PetscCall(MatCreateDense(red->comm, m, PETSC_DECIDE, PETSC_DETERMINE, nf, NULL, &red->Phi));
+  PetscCall(PetscObjectSetName((PetscObject)red->Phi, "modes"));
+  PetscCall(MatDenseGetLDA(red->T, &ldt));
+  PetscCall(MatDenseGetArrayRead(red->T, &t));
+  PetscCall(MatDenseGetArrayWrite(red->Phi, &phi));
+  PetscCall(Gemm("N", m, nf, nr, t, ldt, red->Q, nr, phi, m));
+  PetscCall(MatDenseRestoreArrayWrite(red->Phi, &phi));
+  PetscCall(MatDenseRestoreArrayRead(red->T, &t));
+  PetscCall(MatAssemblyBegin(red->Phi, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(red->Phi, MAT_FINAL_ASSEMBLY));
+  PetscCall(PetscMalloc1(nf, &flip));
+  PetscCall(CmsBasisFixSigns(red->Phi, red->sign_w, flip));
+  for (PetscInt j = 0; j < nf; j++)
+    for (PetscInt i = 0; i < nr; i++) red->Q[i + j * nr] *= flip[j];
+  PetscCall(PetscFree(flip));
+
+  /* classification: rigid if f <= rigid_tol f_max, i.e. lambda <= rigid_tol^2 lambda_max */
+  PetscCall(AllocFinal(red, nf));
+  for (PetscInt j = 0; j < nf; j++) lmax = PetscMax(lmax, lam[j]);
+  rtol2       = red->rigid_tol * red->rigid_tol * lmax;
+  red->nrigid = 0;
+  /* CMS bases (with constraint/attachment modes): a mode above the cutoff, the highest retained
+     normal-mode eigenvalue, is a boundary eigenvector; below it, an approximation of a normal
+     mode of the unconstrained body (elastic). */
+  for (PetscInt j = 0; j < nr; j++)
+    if (red->raw_kind[j] == CMS_RAW_NORMAL) lcut = PetscMax(lcut, red->raw_lambda[j]);
+  if (red->nb == 0) lcut = PETSC_MAX_REAL;
+  for (PetscInt j = 0; j < nf; j++) {
+    PetscCheck(lam[j] >= -rtol2, red->comm, PETSC_ERR_NOT_CONVERGED, "orthonormalization: eigenvalue %g of mode %" PetscInt_FMT " is negative beyond round-off (raw basis ill-conditioned)", (double)lam[j], j + 1);
+    red->lambda[j]    = lam[j];
+    red->gen_mass[j]  = 1.0;
+    red->gen_stiff[j] = lam[j];
+    red->kind[j]      = lam[j] <= rtol2 ? CMS_MODE_RIGID : (lam[j] <= lcut * (1 + 1e-12) ? CMS_MODE_ELASTIC : CMS_MODE_BOUNDARY);
+    red->enabled[j]   = red->kind[j] != CMS_MODE_RIGID;
+    if (red->kind[j] == CMS_MODE_RIGID) red->nrigid++;
+  }
+  PetscCheck(red->nrigid <= red->max_rigid, red->comm, PETSC_ERR_USER_INPUT, "the model has %" PetscInt_FMT " zero-frequency modes, more than %" PetscInt_FMT ": a mechanism (parts joined by a node or an edge, or loose elements); fix the mesh or declare the count with -cms_max_rigid", red->nrigid, red->max_rigid);
+  PetscCall(PetscFree(Kw));
+  PetscCall(PetscFree6(d, Ms, s, W, KW, lam));
+  PetscFunctionReturn(0);
+}
+
+/* Orthonormalization off: the final basis is the raw one, each mode with its Rayleigh quotient. */
+PetscErrorCode CmsReductionRawAsFinal(CmsReduction red)
+{
+  PetscInt nr = red->nr;
+
+  PetscFunctionBeginUser;
+  PetscCall(AllocFinal(red, nr));
+  PetscCall(PetscFree(red->Q));
+  PetscCall(PetscCalloc1(nr * nr, &red->Q));
+  PetscCall(MatDestroy(&red->Phi));
+  PetscCall(PetscObjectReference((PetscObject)red->T));
+  red->Phi    = red->T;
+  red->nrigid = 0;
+  for (PetscInt j = 0; j < nr; j++) {
+    red->Q[j + j * nr] = 1;
+    red->gen_mass[j]   = red->Mhat[j + j * nr];
+    red->gen_stiff[j]  = red->Khat[j + j * nr];
+    red->lambda[j]     = red->gen_mass[j] > 0 ? red->gen_stiff[j] / red->gen_mass[j] : 0;
+    red->kind[j]       = red->raw_kind[j] == CMS_RAW_CONSTRAINT ? CMS_MODE_CONSTRAINT : CMS_MODE_NORMAL;
+    red->enabled[j]    = PETSC_TRUE;
+  }
+  PetscFunctionReturn(0);
+}

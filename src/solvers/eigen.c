@@ -1,0 +1,100 @@
+/* Eigen-solves with SLEPc (generalized Hermitian, Krylov-Schur, shift-invert) on the shared
+   MUMPS factorization. */
+#include "flexcms.h"
+#include <petsc/private/petscimpl.h> /* PetscObjectStateGet: detects a refactorization */
+
+typedef struct {
+  PetscInt nev, last;
+  char     what[64];
+} MonitorCtx;
+
+static PetscErrorCode EigenMonitor(EPS eps, PetscInt its, PetscInt nconv, PetscScalar *eigr, PetscScalar *eigi, PetscReal *errest, PetscInt nest, void *ctx)
+{
+  MonitorCtx *m = (MonitorCtx *)ctx;
+
+  PetscFunctionBeginUser;
+  (void)eigr;
+  (void)eigi;
+  (void)errest;
+  (void)nest;
+  if (nconv > m->last) {
+    PetscCall(CmsProgress(PetscObjectComm((PetscObject)eps), "%s: %" PetscInt_FMT "/%" PetscInt_FMT " modes converged (restart %" PetscInt_FMT ")", m->what, PetscMin(nconv, m->nev), m->nev, its));
+    m->last = nconv;
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev, PetscInt ndefl, Vec defl[], const char prefix[], CmsEigenResult *res)
+{
+  MPI_Comm         comm = PetscObjectComm((PetscObject)B);
+  EPS              eps;
+  ST               st;
+  PC               pc;
+  Mat              F;
+  PetscObjectState s0, s1;
+  PetscInt         n, N, nconv;
+  MonitorCtx       mon = {nev, 0, ""};
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(res, sizeof(*res)));
+  PetscCall(MatGetSize(B, &N, NULL));
+  PetscCall(MatGetLocalSize(B, &n, NULL));
+  PetscCheck(nev > 0 && nev <= N, comm, PETSC_ERR_USER_INPUT, "%" PetscInt_FMT " modes requested from a problem with %" PetscInt_FMT " DOF", nev, N);
+  PetscCall(PetscStrncpy(mon.what, prefix, sizeof(mon.what)));
+  PetscCall(EPSCreate(comm, &eps));
+  PetscCall(EPSSetOptionsPrefix(eps, prefix));
+  PetscCall(EPSSetOperators(eps, f->A, B));
+  PetscCall(EPSSetProblemType(eps, EPS_GHEP));
+  PetscCall(EPSSetType(eps, EPSKRYLOVSCHUR));
+  PetscCall(EPSSetDimensions(eps, nev, PETSC_DEFAULT, PETSC_DEFAULT));
+  PetscCall(EPSSetTolerances(eps, 1e-10, 1000));
+  PetscCall(EPSSetWhichEigenpairs(eps, EPS_TARGET_MAGNITUDE));
+  PetscCall(EPSSetTarget(eps, 0.0));
+  PetscCall(EPSGetST(eps, &st));
+  PetscCall(STSetType(st, STSINVERT));
+  PetscCall(STSetShift(st, 0.0));
+  PetscCall(STSetKSP(st, f->ksp));
+  if (ndefl) PetscCall(EPSSetDeflationSpace(eps, ndefl, defl));
+  PetscCall(EPSMonitorSet(eps, EigenMonitor, &mon, NULL));
+  PetscCall(EPSSetFromOptions(eps));
+
+  PetscCall(KSPGetPC(f->ksp, &pc));
+  PetscCall(PCFactorGetMatrix(pc, &F));
+  PetscCall(PetscObjectStateGet((PetscObject)F, &s0));
+  PetscCall(EPSSolve(eps));
+  PetscCall(KSPGetPC(f->ksp, &pc));
+  {
+    Mat F1;
+    PetscCall(PCFactorGetMatrix(pc, &F1));
+    PetscCall(PetscObjectStateGet((PetscObject)F1, &s1));
+    if (F1 != F || s1 != s0) f->nfactor++;
+  }
+  PetscCheck(f->nfactor == 1, comm, PETSC_ERR_PLIB, "the eigensolver refactored the shared matrix (%" PetscInt_FMT " factorizations)", f->nfactor);
+  PetscCall(EPSGetConverged(eps, &nconv));
+  PetscCall(EPSGetIterationNumber(eps, &res->its));
+  PetscCheck(nconv >= nev, comm, PETSC_ERR_NOT_CONVERGED, "eigensolver %s: only %" PetscInt_FMT " of %" PetscInt_FMT " modes converged in %" PetscInt_FMT " restarts (raise -%seps_max_it or -%seps_ncv)", prefix, nconv, nev, res->its, prefix, prefix);
+
+  res->nconv = nev;
+  PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, nev, NULL, &res->V));
+  PetscCall(PetscMalloc2(nev, &res->lambda, nev, &res->resid));
+  for (PetscInt i = 0; i < nev; i++) {
+    PetscScalar mu;
+    Vec         x;
+
+    PetscCall(MatDenseGetColumnVecWrite(res->V, i, &x));
+    PetscCall(EPSGetEigenpair(eps, i, &mu, NULL, x, NULL));
+    PetscCall(MatDenseRestoreColumnVecWrite(res->V, i, &x));
+    PetscCall(EPSComputeError(eps, i, EPS_ERROR_RELATIVE, &res->resid[i]));
+    res->lambda[i] = PetscRealPart(mu) + sigma;
+  }
+  PetscCall(EPSDestroy(&eps));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsEigenResultDestroy(CmsEigenResult *res)
+{
+  PetscFunctionBeginUser;
+  PetscCall(MatDestroy(&res->V));
+  PetscCall(PetscFree2(res->lambda, res->resid));
+  PetscFunctionReturn(0);
+}

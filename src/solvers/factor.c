@@ -1,0 +1,106 @@
+/* The shared factorization: one MUMPS Cholesky factorization of an SPD matrix serves every
+   static solve (constraint modes) and the shift-invert operator of the eigensolver. */
+#include "flexcms.h"
+#include <petscblaslapack.h>
+
+PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], CmsTimer *timer, CmsFactor *f)
+{
+  PC             pc;
+  PetscLogDouble t0, t1;
+
+  PetscFunctionBeginUser;
+  PetscCall(CmsOrderingRegister());
+  PetscCall(PetscMemzero(f, sizeof(*f)));
+  PetscCall(CmsStagePush(timer, CMS_STAGE_FACTOR));
+  f->A = A;
+  PetscCall(PetscObjectReference((PetscObject)A));
+  PetscCall(MatSetOption(A, MAT_SYMMETRIC, PETSC_TRUE));
+  PetscCall(MatSetOption(A, MAT_SPD, PETSC_TRUE));
+  PetscCall(KSPCreate(PetscObjectComm((PetscObject)A), &f->ksp));
+  PetscCall(KSPSetOptionsPrefix(f->ksp, prefix));
+  PetscCall(KSPSetOperators(f->ksp, A, A));
+  PetscCall(KSPSetType(f->ksp, KSPPREONLY));
+  PetscCall(KSPGetPC(f->ksp, &pc));
+  PetscCall(PCSetType(pc, PCCHOLESKY));
+  PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
+  PetscCall(KSPSetErrorIfNotConverged(f->ksp, PETSC_TRUE));
+  PetscCall(KSPSetFromOptions(f->ksp));
+  PetscCall(PetscTime(&t0));
+  PetscCall(KSPSetUp(f->ksp));
+  PetscCall(PetscTime(&t1));
+  {
+    Mat            F;
+    MatFactorError err;
+    PetscCall(PCFactorGetMatrix(pc, &F));
+    PetscCall(MatFactorGetError(F, &err));
+    PetscCheck(err == MAT_FACTOR_NOERROR, PetscObjectComm((PetscObject)A), PETSC_ERR_MAT_CH_ZRPVT, "factorization of %s failed (MatFactorError %d): the model is singular or not positive definite (free or under-supported part, or a mechanism)", prefix, (int)err);
+  }
+  f->factor_time = t1 - t0;
+  f->nfactor     = 1;
+  PetscCall(CmsStagePop(timer));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsFactorMatSolve(CmsFactor *f, Mat B, Mat X, PetscInt block_size, const char what[])
+{
+  PetscInt N, nblocks;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetSize(B, NULL, &N));
+  if (block_size <= 0) block_size = N;
+  nblocks = (N + block_size - 1) / PetscMax(block_size, 1);
+  for (PetscInt k = 0; k < nblocks; k++) {
+    PetscInt c0 = k * block_size, c1 = PetscMin(N, c0 + block_size);
+    Mat      Bk, Xk;
+
+    PetscCall(MatDenseGetSubMatrix(B, PETSC_DECIDE, PETSC_DECIDE, c0, c1, &Bk));
+    PetscCall(MatDenseGetSubMatrix(X, PETSC_DECIDE, PETSC_DECIDE, c0, c1, &Xk));
+    PetscCall(KSPMatSolve(f->ksp, Bk, Xk));
+    PetscCall(MatDenseRestoreSubMatrix(X, &Xk));
+    PetscCall(MatDenseRestoreSubMatrix(B, &Bk));
+    if (nblocks > 1) PetscCall(CmsProgress(PetscObjectComm((PetscObject)B), "%s: block %" PetscInt_FMT "/%" PetscInt_FMT " done (%" PetscInt_FMT " right-hand sides)", what, k + 1, nblocks, c1));
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsFactorDestroy(CmsFactor *f)
+{
+  PetscFunctionBeginUser;
+  PetscCall(KSPDestroy(&f->ksp));
+  PetscCall(MatDestroy(&f->A));
+  PetscFunctionReturn(0);
+}
+
+/* The BLAS actually mapped into this process (Debian's alternatives decide it at run time). */
+PetscErrorCode CmsBlasName(char name[], size_t len)
+{
+  FILE *fp = fopen("/proc/self/maps", "r");
+  char  line[1024];
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscStrncpy(name, "unknown", len));
+  if (!fp) PetscFunctionReturn(0);
+  while (fgets(line, sizeof(line), fp)) {
+    char *p = strstr(line, "/");
+    if (!p) continue;
+    if (strstr(p, "openblas")) {
+      PetscCall(PetscStrncpy(name, "OpenBLAS", len));
+      break;
+    }
+    if (strstr(p, "libmkl")) {
+      PetscCall(PetscStrncpy(name, "MKL", len));
+      break;
+    }
+    if (strstr(p, "blis")) {
+      PetscCall(PetscStrncpy(name, "BLIS", len));
+      break;
+    }
+    if (strstr(p, "atlas")) {
+      PetscCall(PetscStrncpy(name, "ATLAS", len));
+      break;
+    }
+    if (strstr(p, "/blas/libblas.so")) PetscCall(PetscStrncpy(name, "reference BLAS (netlib)", len));
+  }
+  fclose(fp);
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,3 @@
+# Bad input: clear message, documented exit code, no partial output, previous output intact.
+cms_py_test(NAME bad_input_np1 SCRIPT test_bad_input.py ARGS --np 1)
+cms_py_test(NAME bad_input_np2 SCRIPT test_bad_input.py ARGS --np 2)

@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""Bad input fails cleanly: a clear message naming the culprit, the documented exit code, no
+output file left behind, and an earlier good result file untouched."""
+import hashlib
+import os
+import subprocess
+import sys
+import tempfile
+
+EXE = os.environ.get("FLEXCMS", "flexcms")
+MESHES = os.environ.get("FLEXCMS_MESHES", os.path.join(os.path.dirname(__file__), "..", "meshes"))
+NP = int(sys.argv[sys.argv.index("--np") + 1]) if "--np" in sys.argv else 1
+MAT = ["-material_E", "2e11", "-material_nu", "0.3", "-material_rho", "7850"]
+BAR = os.path.join(MESHES, "bar_tet10.msh")
+CANT = os.path.join(MESHES, "cantilever_hex20.msh")
+failures = []
+
+
+def run(args, out):
+    cmd = ["mpiexec", "--oversubscribe", "-n", str(NP), EXE, "-cms_progress", "0", "-output", out] + args
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    return p.returncode, p.stdout, p.stderr
+
+
+def digest(path):
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
+def case(name, args, code, needle, tmp, good):
+    out = os.path.join(tmp, "result.h5")
+    before = digest(out) if os.path.exists(out) else None
+    rc, so, se = run(args, out)
+    leftovers = [f for f in os.listdir(tmp) if ".tmp." in f]
+    ok = rc == code and needle.lower() in se.lower() and not leftovers
+    if before is not None and digest(out) != before:
+        ok = False
+        se += "\n[previous good result file was modified]"
+    print(f"{'ok  ' if ok else 'FAIL'} {name}: exit {rc} (want {code}), message contains {needle!r}: {needle.lower() in se.lower()}, leftovers {leftovers}")
+    if not ok:
+        print("   stderr:", se.strip().replace("\n", "\n   ")[:2000])
+        failures.append(name)
+
+
+def main():
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "result.h5")
+        # a good result first: every failing case below must leave it untouched
+        rc, so, se = run(["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "4"] + MAT, out)
+        assert rc == 0 and os.path.exists(out), f"good run failed: {rc}\n{se}"
+        bad_mesh = os.path.join(tmp, "truncated.msh")
+        with open(BAR, "rb") as f:
+            data = f.read()
+        with open(bad_mesh, "wb") as f:
+            f.write(data[: len(data) // 2])
+        cases = [
+            ("missing mesh file", ["-mesh", os.path.join(tmp, "nope.msh")] + MAT, 2, "nope.msh"),
+            ("no -mesh", MAT, 2, "-mesh"),
+            ("truncated mesh", ["-mesh", bad_mesh, "-interface", "end_a"] + MAT, 2, "truncated.msh"),
+            ("unknown -fix group", ["-mesh", CANT, "-fix", "rooot", "-cms_method", "modal"] + MAT, 2, "rooot"),
+            ("unknown -interface group", ["-mesh", BAR, "-interface", "end_c"] + MAT, 2, "end_c"),
+            ("bad -fix component", ["-mesh", CANT, "-fix", "root:xq", "-cms_method", "modal"] + MAT, 2, "unknown component"),
+            ("negative E", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-material_E", "-2e11", "-material_nu", "0.3", "-material_rho", "7850"], 2, "Young"),
+            ("zero density", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-material_E", "2e11", "-material_nu", "0.3", "-material_rho", "0"], 2, "density"),
+            ("nu = 0.5", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-material_E", "2e11", "-material_nu", "0.5", "-material_rho", "7850"], 2, "Poisson"),
+            ("missing density", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-material_E", "2e11", "-material_nu", "0.3"], 2, "density"),
+            ("bad group material", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-material_bar_E", "0"] + MAT, 2, "bar"),
+            ("unknown method", ["-mesh", CANT, "-cms_method", "guyan"] + MAT, 2, "guyan"),
+            ("cb without interface", ["-mesh", BAR, "-cms_method", "cb"] + MAT, 2, "-interface"),
+            ("interface on fixed DOF", ["-mesh", CANT, "-fix", "root", "-interface", "root"] + MAT, 2, "root"),
+            ("more modes than DOF", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "100000"] + MAT, 2, "100000"),
+            ("negative mode count", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "-3"] + MAT, 2, "-3"),
+            ("misspelled option, strict", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodse", "4", "-cms_strict_options"] + MAT, 2, "cms_nmodse"),
+            ("output directory missing", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "2", "-output", os.path.join(tmp, "no", "dir", "x.h5")] + MAT, 2, "no/dir"),
+        ]
+        for name, args, code, needle in cases:
+            case(name, args, code, needle, tmp, out)
+        # a misspelled option without -cms_strict_options is a warning, and the run succeeds
+        rc, so, se = run(["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "2", "-cms_nmodse", "4"] + MAT, os.path.join(tmp, "w.h5"))
+        ok = rc == 0 and "cms_nmodse" in se and "warning" in se
+        print(f"{'ok  ' if ok else 'FAIL'} misspelled option warns: exit {rc}")
+        if not ok:
+            failures.append("misspelled option warning")
+    print(f"{len(cases) + 1 - len(failures)} passed, {len(failures)} failed")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

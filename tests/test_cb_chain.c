@@ -1,0 +1,117 @@
+/* Craig-Bampton on a 4-DOF spring chain with a closed-form answer:
+   K = [2 -1 0 0; -1 2 -1 0; 0 -1 2 -1; 0 0 -1 1], M = diag(2,2,2,1), boundary DOF 4.
+   Checks Khat = diag(0.25, 1-sqrt(2)/2, 1, 1+sqrt(2)/2), Mhat_bb = 2.75, static exactness,
+   and convergence of the reduced eigenvalues to the full ones from above. Runs on any number
+   of ranks (the chain is distributed). */
+#include "flexcms.h"
+#include <petscblaslapack.h>
+
+static PetscErrorCode Chain(Mat *K, Mat *M)
+{
+  PetscInt rs, re;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatCreateAIJ(PETSC_COMM_WORLD, PETSC_DECIDE, PETSC_DECIDE, 4, 4, 3, NULL, 3, NULL, K));
+  PetscCall(MatCreateAIJ(PETSC_COMM_WORLD, PETSC_DECIDE, PETSC_DECIDE, 4, 4, 1, NULL, 1, NULL, M));
+  PetscCall(MatGetOwnershipRange(*K, &rs, &re));
+  for (PetscInt i = rs; i < re; i++) {
+    PetscCall(MatSetValue(*K, i, i, i == 3 ? 1.0 : 2.0, INSERT_VALUES));
+    if (i > 0) PetscCall(MatSetValue(*K, i, i - 1, -1.0, INSERT_VALUES));
+    if (i < 3) PetscCall(MatSetValue(*K, i, i + 1, -1.0, INSERT_VALUES));
+    PetscCall(MatSetValue(*M, i, i, i == 3 ? 1.0 : 2.0, INSERT_VALUES));
+  }
+  PetscCall(MatAssemblyBegin(*K, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(*K, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyBegin(*M, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(*M, MAT_FINAL_ASSEMBLY));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Reduce(Mat K, Mat M, PetscInt nmodes, PetscBool ortho, CmsReduction *red)
+{
+  IS       is_b;
+  PetscInt rs, re, b = 3;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetOwnershipRange(K, &rs, &re));
+  PetscCall(ISCreateGeneral(PETSC_COMM_WORLD, (b >= rs && b < re) ? 1 : 0, &b, PETSC_COPY_VALUES, &is_b));
+  PetscCall(CmsReductionCreate(PETSC_COMM_WORLD, red));
+  (*red)->nmodes         = nmodes;
+  (*red)->orthonormalize = ortho;
+  (*red)->max_rigid      = 0;
+  PetscCall(CmsReductionSetType(*red, "cb"));
+  PetscCall(CmsReductionSetOperators(*red, K, M, is_b, NULL));
+  PetscCall(CmsReductionCompute(*red, NULL));
+  PetscCall(ISDestroy(&is_b));
+  PetscFunctionReturn(0);
+}
+
+#define CHECK(cond, ...) \
+  do { \
+    if (!(cond)) { \
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "FAIL: " __VA_ARGS__)); \
+      nfail++; \
+    } \
+  } while (0)
+
+int main(int argc, char **argv)
+{
+  Mat          K, M;
+  CmsReduction red;
+  PetscInt     nfail = 0;
+  PetscReal    tol   = 1e-12, lfull[4];
+
+  PetscCall(SlepcInitialize(&argc, &argv, NULL, NULL));
+  PetscCall(CmsProgressSetFromOptions(PETSC_COMM_WORLD));
+  PetscCall(Chain(&K, &M));
+
+  /* raw Craig-Bampton matrices */
+  PetscCall(Reduce(K, M, 3, PETSC_FALSE, &red));
+  {
+    const PetscReal s2 = PetscSqrtReal(2.0) / 2, kexp[4] = {0.25, 1 - s2, 1, 1 + s2};
+    for (PetscInt i = 0; i < 4; i++)
+      for (PetscInt j = 0; j < 4; j++) {
+        PetscReal e = i == j ? kexp[i] : 0.0;
+        CHECK(PetscAbsReal(red->Khat[i + 4 * j] - e) < tol, "Khat[%d][%d] = %.16g, expected %.16g\n", (int)i, (int)j, (double)red->Khat[i + 4 * j], (double)e);
+      }
+    CHECK(PetscAbsReal(red->Mhat[0] - 2.75) < tol, "Mhat_bb = %.16g, expected 2.75\n", (double)red->Mhat[0]);
+    /* static exactness: unit force on the boundary DOF; full model u_4 = (K^-1)_44 = 4 */
+    CHECK(PetscAbsReal(1.0 / red->Khat[0] - 4.0) < tol, "reduced static boundary displacement %.16g, full model 4\n", (double)(1.0 / red->Khat[0]));
+    /* mass coupling between the constraint mode and the normal modes is not zero */
+    CHECK(PetscAbsReal(red->Mhat[1]) > 1e-3, "Mhat is unexpectedly block diagonal\n");
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "Khat diag: %.15f %.15f %.15f %.15f, Mhat_bb %.15f\n", (double)red->Khat[0], (double)red->Khat[5], (double)red->Khat[10], (double)red->Khat[15], (double)red->Mhat[0]));
+  }
+  PetscCall(CmsReductionDestroy(&red));
+
+  /* full-model eigenvalues by LAPACK (dense, independent of the reduction code) */
+  {
+    PetscReal    Kd[16] = {2, -1, 0, 0, -1, 2, -1, 0, 0, -1, 2, -1, 0, 0, -1, 1}, Md[16] = {2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 1}, work[64];
+    PetscBLASInt one = 1, n = 4, lwork = 64, info;
+    LAPACKsygv_(&one, "N", "U", &n, Kd, &n, Md, &n, lfull, work, &lwork, &info);
+    CHECK(info == 0, "dsygv failed\n");
+  }
+  /* orthonormalized: reduced eigenvalues bound the full ones from above and converge */
+  {
+    PetscReal prev[4] = {PETSC_MAX_REAL, PETSC_MAX_REAL, PETSC_MAX_REAL, PETSC_MAX_REAL};
+    for (PetscInt m = 0; m <= 3; m++) {
+      PetscCall(Reduce(K, M, m, PETSC_TRUE, &red));
+      CHECK(red->nf == 1 + m, "nf = %d\n", (int)red->nf);
+      CHECK(red->nrigid == 0, "rigid modes in a supported chain\n");
+      CHECK(red->orth_mass < 1e-12 && red->orth_stiff < 1e-12, "orthogonality %g %g\n", (double)red->orth_mass, (double)red->orth_stiff);
+      for (PetscInt k = 0; k < red->nf; k++) {
+        CHECK(red->lambda[k] >= lfull[k] * (1 - 1e-12), "m=%d: lambda_%d = %.15g below the full %.15g\n", (int)m, (int)k, (double)red->lambda[k], (double)lfull[k]);
+        CHECK(red->lambda[k] <= prev[k] * (1 + 1e-12), "m=%d: lambda_%d = %.15g did not decrease (was %.15g)\n", (int)m, (int)k, (double)red->lambda[k], (double)prev[k]);
+        prev[k] = red->lambda[k];
+      }
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "m=%d: lambda_1 = %.15f (full %.15f)\n", (int)m, (double)red->lambda[0], (double)lfull[0]));
+      if (m == 3)
+        for (PetscInt k = 0; k < 4; k++) CHECK(PetscAbsReal(red->lambda[k] - lfull[k]) < 1e-12 * lfull[3], "complete basis: lambda_%d = %.15g, full %.15g\n", (int)k, (double)red->lambda[k], (double)lfull[k]);
+      PetscCall(CmsReductionDestroy(&red));
+    }
+  }
+  PetscCall(MatDestroy(&K));
+  PetscCall(MatDestroy(&M));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s (%d failures)\n", nfail ? "FAILED" : "PASSED", (int)nfail));
+  PetscCall(SlepcFinalize());
+  return nfail ? 1 : 0;
+}
