@@ -25,6 +25,12 @@ PetscErrorCode CmsSummaryPrint(MPI_Comm comm, CmsModel model, CmsReduction red, 
   for (PetscInt s = 0; s < CMS_NSTAGES; s++)
     if (timer->wall[s] > 0) PetscCall(PetscPrintf(comm, " %s %.3f,", CmsStageNames[s], timer->wall[s]));
   PetscCall(PetscPrintf(comm, " total %.3f\n", t_total));
+  {
+    PetscReal rmax = 0;
+    for (PetscInt j = 0; j < red->nr; j++)
+      if (red->raw_kind[j] == CMS_RAW_NORMAL) rmax = PetscMax(rmax, red->raw_resid[j]);
+    if (red->nr > red->nb) PetscCall(PetscPrintf(comm, "  eigensolver: %" PetscInt_FMT " normal modes, max relative residual %.3e, %" PetscInt_FMT " restarts\n", red->nr - red->nb, (double)rmax, red->eig_its));
+  }
   if (red->orthonormalize) PetscCall(PetscPrintf(comm, "  orthogonality: max|Phi'M Phi - I| = %.3e, max|Phi'K Phi - Lambda|/max(lambda) = %.3e; rigid modes %" PetscInt_FMT ", dependent removed %" PetscInt_FMT "\n", (double)red->orth_mass, (double)red->orth_stiff, red->nrigid, red->ndependent));
   PetscCall(PetscPrintf(comm, "  %5s %16s %-10s %-7s %12s\n", "mode", "frequency [Hz]", "kind", "enabled", "residual"));
   for (PetscInt j = 0; j < red->nf; j++) {
