@@ -115,6 +115,9 @@ PetscErrorCode CmsModelGetBoundaryIS(CmsModel model, IS *is_b);
 /* Deterministic weights for the eigenvector sign convention: a pseudo-random function of
    (node id, component), so signs do not depend on the number of ranks. */
 PetscErrorCode CmsModelGetSignWeights(CmsModel model, Vec *w);
+/* Geometric rigid-body motions (3 translations, 3 rotations about the node centroid) on the free
+   DOFs: a dense n x 6 matrix. */
+PetscErrorCode CmsModelGetRigidBodyModes(CmsModel model, Mat *R);
 /* Write K, M (PETSc binary) and the DOF map to directory dir. */
 PetscErrorCode CmsModelWriteMatrices(CmsModel model, const char dir[]);
 PetscErrorCode CmsModelDestroy(CmsModel *model);
@@ -169,7 +172,9 @@ PetscErrorCode CmsEigenResultDestroy(CmsEigenResult *res);
    --------------------------------------------------------------------------------------- */
 typedef enum {
   CMS_RAW_CONSTRAINT, /* Craig-Bampton constraint mode */
-  CMS_RAW_NORMAL,     /* normal mode (fixed-boundary for cb, of the model for modal) */
+  CMS_RAW_NORMAL,     /* normal mode (fixed-boundary for cb, free-interface for cc, of the model for modal) */
+  CMS_RAW_RIGID,      /* Craig-Chang rigid-body mode (geometric, checked against K) */
+  CMS_RAW_ATTACHMENT, /* Craig-Chang residual inertia-relief attachment mode */
   CMS_RAW_NKINDS
 } CmsRawKind;
 extern const char *const CmsRawKindNames[];
@@ -192,6 +197,9 @@ struct _n_CmsReduction {
   Mat       K, M;       /* free-DOF operators (references) */
   IS        is_b;       /* boundary equations (this rank's part), may be empty */
   Vec       sign_w;     /* sign convention weights (optional) */
+  Mat       R;          /* geometric rigid-body motions on the free DOFs, n x 6 (optional; cc) */
+  PetscReal rigid_check_tol; /* a motion is rigid if ||K phi|| <= tol ||K||_inf ||phi|| */
+  PetscInt  attach_its;      /* cc: iterations of the deflated flexibility solves */
   PetscInt  nmodes;     /* requested normal modes */
   PetscInt  block_size; /* right-hand sides per block in static solves */
   PetscBool orthonormalize;
@@ -232,6 +240,8 @@ PetscErrorCode CmsReductionRegisterAll(void);
 PetscErrorCode CmsReductionRegister(const char name[], PetscErrorCode (*create)(CmsReduction));
 PetscErrorCode CmsReductionCreate(MPI_Comm comm, CmsReduction *red);
 PetscErrorCode CmsReductionSetOperators(CmsReduction red, Mat K, Mat M, IS is_b, Vec sign_w);
+PetscErrorCode CmsReductionSetRigidBodyModes(CmsReduction red, Mat R);
+PetscErrorCode CmsReductionAutoShift(CmsReduction red, PetscReal *sigma);
 PetscErrorCode CmsReductionSetType(CmsReduction red, const char method[]);
 PetscErrorCode CmsReductionSetFromOptions(CmsReduction red);
 /* Build the raw basis, project, orthonormalize (if on) and check. */
@@ -246,10 +256,13 @@ PetscErrorCode CmsReductionCheck(CmsReduction red);
 PetscErrorCode CmsBasisFixSigns(Mat V, Vec w, PetscReal flip[]);
 PetscErrorCode CmsReductionAllocRaw(CmsReduction red, PetscInt nb, PetscInt nr);
 PetscErrorCode CmsDenseLocalGram(Mat A, Mat B, PetscReal G[]);
+PetscErrorCode CmsGemm(const char ta[], PetscInt m, PetscInt n, PetscInt k, const PetscReal A[], PetscInt lda, const PetscReal B[], PetscInt ldb, PetscReal C[], PetscInt ldc);
+PetscErrorCode CmsDenseAddProduct(Mat Y, PetscReal beta, PetscReal alpha, Mat A, const PetscReal G[]);
 
 /* The registered methods. */
 PetscErrorCode CmsReductionCreate_CB(CmsReduction red);
 PetscErrorCode CmsReductionCreate_Modal(CmsReduction red);
+PetscErrorCode CmsReductionCreate_CC(CmsReduction red);
 
 /* ---------------------------------------------------------------------------------------
    Output

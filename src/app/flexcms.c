@@ -10,7 +10,7 @@ static const char help[] = "flexcms: Craig-Bampton and modal reduction of solid 
                            "  -material_E, -material_nu, -material_rho   isotropic material of every volume\n"
                            "  -material_<group>_E (_nu, _rho)   override for one physical volume group\n"
                            "  -fix group[:xyz],...              fixed supports   -interface group,...  boundary DOF\n"
-                           "  -cms_method cb|modal  -cms_nmodes N  -output file.h5  -write_matrices DIR\n"
+                           "  -cms_method cb|cc|modal  -cms_nmodes N  -output file.h5  -write_matrices DIR\n"
                            "Solver objects: -factor_ (the shared MUMPS factorization: -factor_mat_mumps_icntl_7 ...),\n"
                            "  -fixed_ (Craig-Bampton fixed-boundary EPS), -free_ (modal EPS), e.g. -fixed_eps_tol 1e-12.\n"
                            "Exit codes: 0 ok, 1 internal error, 2 bad input, 3 numerical failure, 4 output not written.\n";
@@ -116,6 +116,15 @@ static PetscErrorCode Run(PetscLogDouble t_start)
   PetscCall(CmsModelGetBoundaryIS(model, &is_b));
   PetscCall(CmsModelGetSignWeights(model, &w));
   PetscCall(CmsReductionSetOperators(red, model->K, model->M, is_b, w));
+  {
+    Mat       R;
+    PetscBool iscc;
+    PetscCall(PetscStrcmp(red->method, "cc", &iscc));
+    if (iscc) PetscCall(CmsModelGetRigidBodyModes(model, &R)); /* only Craig-Chang uses them */
+    else R = NULL;
+    PetscCall(CmsReductionSetRigidBodyModes(red, R));
+    PetscCall(MatDestroy(&R));
+  }
   PetscCall(ISDestroy(&is_b));
   PetscCall(VecDestroy(&w));
   PetscCall(CmsReductionCompute(red, &timer));

@@ -123,6 +123,11 @@ typedef struct {
   PetscInt   nlow, low_cap, nblocks, blocks_cap;
   PetscInt  *low_nodes;
   GmshBlock *blocks;
+
+  /* mesh assembly: raw -> kept node index (-1 dropped), sorted group keys, group node lists
+     gnodes[goff[g] .. goff[g+1]) as raw indices */
+  PetscInt   *new_index, *goff, *gfill, *gnodes;
+  PetscInt64 *keys;
 } GmshReader;
 
 /* Format "<file>, line N: <message>" (ASCII) or "<file>, byte offset N: <message>" (binary). */
@@ -798,29 +803,40 @@ static PetscErrorCode GmshBlockEntity(GmshReader *rd, const GmshBlock *blk, cons
 
 static PetscErrorCode GmshBuildMesh(GmshReader *rd, CmsMesh *mesh)
 {
-  PetscInt   *new_index, ngroups = 0, *gcount, **graw, *gfill;
-  PetscInt64 *keys, work = 0;
+  PetscInt   ngroups = 0, ntotal;
+  PetscInt64 work = 0;
   /* bound on entity-group memberships visited, so that a hostile file cannot make the group
      pass quadratic; real meshes have a few groups per entity */
   const PetscInt64 work_cap = 64 * (PetscInt64)rd->nblocks + rd->nphys + (1 << 20);
 
   PetscFunctionBeginUser;
+  /* all temporaries are reader fields, released by GmshReaderDestroy() also on error */
   rd->pos = rd->len;
   GmshCheck(rd, rd->have_nodes, PETSC_ERR_FILE_UNEXPECTED, "no $Nodes section");
   GmshCheck(rd, rd->have_elements, PETSC_ERR_FILE_UNEXPECTED, "no $Elements section");
   GmshCheck(rd, rd->nsolid > 0, PETSC_ERR_USER_INPUT, "no solid (3D) elements in the mesh");
+  if (rd->nnames) qsort(rd->names, (size_t)rd->nnames, sizeof(GmshName), GmshCompareName);
+  for (PetscInt i = 1; i < rd->nnames; i++) {
+    rd->pos = PetscMax(rd->names[i].pos, rd->names[i - 1].pos);
+    GmshCheck(rd, rd->names[i].key != rd->names[i - 1].key, PETSC_ERR_FILE_UNEXPECTED, "duplicate physical name for dimension %d tag %d", (int)(rd->names[i].key >> 33), (int)((rd->names[i].key & ((1LL << 33) - 1)) - 2147483648LL));
+  }
+  if (rd->nents) qsort(rd->ents, (size_t)rd->nents, sizeof(GmshEntity), GmshCompareEntity);
+  for (PetscInt e = 1; e < rd->nents; e++) {
+    rd->pos = PetscMax(rd->ents[e].pos, rd->ents[e - 1].pos);
+    GmshCheck(rd, rd->ents[e].key != rd->ents[e - 1].key, PETSC_ERR_FILE_UNEXPECTED, "duplicate entity (dimension %d, tag %d) in $Entities", (int)(rd->ents[e].key >> 33), (int)((rd->ents[e].key & ((1LL << 33) - 1)) - 2147483648LL));
+  }
 
-  /* Keep the nodes of solid elements, in file order */
-  PetscCall(PetscMalloc1(rd->nraw, &new_index));
-  for (PetscInt i = 0; i < rd->nraw; i++) new_index[i] = -1;
-  for (PetscInt i = 0; i < rd->nsnodes; i++) new_index[rd->s_nodes[i]] = 0; /* mark used */
+  /* Keep the nodes of solid elements, in file order: mark them (0), then number them */
+  PetscCall(PetscMalloc1(rd->nraw, &rd->new_index));
+  for (PetscInt i = 0; i < rd->nraw; i++) rd->new_index[i] = -1;
+  for (PetscInt i = 0; i < rd->nsnodes; i++) rd->new_index[rd->s_nodes[i]] = 0;
   mesh->nnodes = 0;
   for (PetscInt i = 0; i < rd->nraw; i++)
-    if (!new_index[i]) new_index[i] = mesh->nnodes++;
+    if (!rd->new_index[i]) rd->new_index[i] = mesh->nnodes++;
   PetscCall(PetscMalloc1(mesh->nnodes, &mesh->node_ids));
   PetscCall(PetscMalloc1(3 * mesh->nnodes, &mesh->coords));
   for (PetscInt i = 0; i < rd->nraw; i++) {
-    PetscInt j = new_index[i];
+    PetscInt j = rd->new_index[i];
     if (j < 0) continue;
     mesh->node_ids[j] = rd->raw_tag[i];
     for (PetscInt k = 0; k < 3; k++) mesh->coords[3 * j + k] = rd->raw_xyz[3 * i + k];
@@ -834,46 +850,37 @@ static PetscErrorCode GmshBuildMesh(GmshReader *rd, CmsMesh *mesh)
   PetscCall(PetscArraycpy(mesh->elem_type, rd->s_type, rd->nsolid));
   PetscCall(PetscArraycpy(mesh->elem_ptr, rd->s_ptr, rd->nsolid + 1));
   PetscCall(PetscArraycpy(mesh->elem_ids, rd->s_id, rd->nsolid));
-  for (PetscInt i = 0; i < rd->nsnodes; i++) mesh->elem_nodes[i] = new_index[rd->s_nodes[i]];
+  for (PetscInt i = 0; i < rd->nsnodes; i++) mesh->elem_nodes[i] = rd->new_index[rd->s_nodes[i]];
   for (PetscInt i = 0; i < rd->nsolid; i++) mesh->elem_group[i] = -1;
 
   /* Groups: every (dim, physical tag) named in $PhysicalNames or used by an entity, sorted by
      dimension then tag */
-  PetscCall(PetscMalloc1(rd->nnames + rd->nphys, &keys));
-  for (PetscInt i = 0; i < rd->nnames; i++) keys[ngroups++] = rd->names[i].key;
+  PetscCall(PetscMalloc1(rd->nnames + rd->nphys, &rd->keys));
+  for (PetscInt i = 0; i < rd->nnames; i++) rd->keys[ngroups++] = rd->names[i].key;
   for (PetscInt e = 0; e < rd->nents; e++)
-    for (PetscInt k = 0; k < rd->ents[e].n; k++) keys[ngroups++] = GmshKey((PetscInt)(rd->ents[e].key >> 33), rd->phys[rd->ents[e].off + k]);
-  if (ngroups) qsort(keys, (size_t)ngroups, sizeof(PetscInt64), GmshCompareKey);
+    for (PetscInt k = 0; k < rd->ents[e].n; k++) rd->keys[ngroups++] = GmshKey((PetscInt)(rd->ents[e].key >> 33), rd->phys[rd->ents[e].off + k]);
+  if (ngroups) qsort(rd->keys, (size_t)ngroups, sizeof(PetscInt64), GmshCompareKey);
   {
     PetscInt n = 0;
     for (PetscInt i = 0; i < ngroups; i++)
-      if (!n || keys[i] != keys[n - 1]) keys[n++] = keys[i];
+      if (!n || rd->keys[i] != rd->keys[n - 1]) rd->keys[n++] = rd->keys[i];
     ngroups = n;
-  }
-  if (rd->nnames) qsort(rd->names, (size_t)rd->nnames, sizeof(GmshName), GmshCompareName);
-  for (PetscInt i = 1; i < rd->nnames; i++) {
-    rd->pos = PetscMax(rd->names[i].pos, rd->names[i - 1].pos);
-    GmshCheck(rd, rd->names[i].key != rd->names[i - 1].key, PETSC_ERR_FILE_UNEXPECTED, "duplicate physical name for dimension %d tag %d", (int)(rd->names[i].key >> 33), (int)((rd->names[i].key & ((1LL << 33) - 1)) - 2147483648LL));
-  }
-  if (rd->nents) qsort(rd->ents, (size_t)rd->nents, sizeof(GmshEntity), GmshCompareEntity);
-  for (PetscInt e = 1; e < rd->nents; e++) {
-    rd->pos = rd->ents[e].pos;
-    GmshCheck(rd, rd->ents[e].key != rd->ents[e - 1].key, PETSC_ERR_FILE_UNEXPECTED, "duplicate entity (dimension %d, tag %d) in $Entities", (int)(rd->ents[e].key >> 33), (int)((rd->ents[e].key & ((1LL << 33) - 1)) - 2147483648LL));
   }
   mesh->ngroups = ngroups;
   PetscCall(PetscCalloc1(ngroups, &mesh->groups));
   for (PetscInt g = 0; g < ngroups; g++) {
     CmsGroup *grp = &mesh->groups[g];
-    PetscInt  n   = GmshFindKey(rd->names, rd->nnames, sizeof(GmshName), keys[g]);
+    PetscInt  n   = GmshFindKey(rd->names, rd->nnames, sizeof(GmshName), rd->keys[g]);
 
-    grp->dim = (PetscInt)(keys[g] >> 33);
-    grp->tag = (PetscInt)((keys[g] & ((1LL << 33) - 1)) - 2147483648LL);
+    grp->dim = (PetscInt)(rd->keys[g] >> 33);
+    grp->tag = (PetscInt)((rd->keys[g] & ((1LL << 33) - 1)) - 2147483648LL);
     if (n >= 0) PetscCall(PetscStrncpy(grp->name, rd->names[n].name, sizeof(grp->name)));
     else snprintf(grp->name, sizeof(grp->name), "%" PetscInt_FMT, grp->tag);
   }
 
-  /* Group node lists: count, fill with raw indices, sort unique, map to kept nodes */
-  PetscCall(PetscCalloc3(ngroups, &gcount, ngroups, &graw, ngroups, &gfill));
+  /* Group node lists: count (pass 0), fill with raw indices (pass 1) into one array with
+     offsets goff, then sort unique per group and map to the kept nodes */
+  PetscCall(PetscCalloc2(ngroups + 1, &rd->goff, ngroups, &rd->gfill));
   for (PetscInt pass = 0; pass < 2; pass++) {
     for (PetscInt b = 0; b < rd->nblocks; b++) {
       const GmshBlock  *blk = &rd->blocks[b];
@@ -895,46 +902,47 @@ static PetscErrorCode GmshBuildMesh(GmshReader *rd, CmsMesh *mesh)
         n   = blk->count;
       }
       for (PetscInt k = 0; k < ent->n; k++) {
-        PetscInt g = GmshFindKey(keys, ngroups, sizeof(PetscInt64), GmshKey(blk->dim, rd->phys[ent->off + k]));
+        PetscInt g = GmshFindKey(rd->keys, ngroups, sizeof(PetscInt64), GmshKey(blk->dim, rd->phys[ent->off + k]));
         if (!pass) {
-          rd->pos = blk->pos;
-          GmshCheck(rd, (PetscInt64)gcount[g] + n <= PETSC_MAX_INT, PETSC_ERR_SUP, "physical group too large");
-          gcount[g] += n;
+          GmshCheck(rd, (PetscInt64)rd->goff[g + 1] + n <= PETSC_MAX_INT, PETSC_ERR_SUP, "physical group too large");
+          rd->goff[g + 1] += n;
         } else {
-          PetscCall(PetscArraycpy(graw[g] + gfill[g], src, n));
-          gfill[g] += n;
+          PetscCall(PetscArraycpy(rd->gnodes + rd->goff[g] + rd->gfill[g], src, n));
+          rd->gfill[g] += n;
         }
       }
       /* The element group of a solid element is the first physical group listed for its
          volume entity (an entity may be in several groups; only the first sets material) */
       if (pass && blk->solid && ent->n > 0) {
-        PetscInt g = GmshFindKey(keys, ngroups, sizeof(PetscInt64), GmshKey(3, rd->phys[ent->off]));
+        PetscInt g = GmshFindKey(rd->keys, ngroups, sizeof(PetscInt64), GmshKey(3, rd->phys[ent->off]));
         for (PetscInt e = blk->start; e < blk->start + blk->count; e++) mesh->elem_group[e] = g;
       }
     }
-    if (!pass)
-      for (PetscInt g = 0; g < ngroups; g++) PetscCall(PetscMalloc1(gcount[g], &graw[g]));
+    if (!pass) {
+      for (PetscInt g = 0; g < ngroups; g++) {
+        GmshCheck(rd, (PetscInt64)rd->goff[g] + rd->goff[g + 1] <= PETSC_MAX_INT, PETSC_ERR_SUP, "physical groups too large");
+        rd->goff[g + 1] += rd->goff[g];
+      }
+      PetscCall(PetscMalloc1(rd->goff[ngroups], &rd->gnodes));
+    }
   }
   for (PetscInt g = 0; g < ngroups; g++) {
     CmsGroup *grp = &mesh->groups[g];
-    PetscInt  n   = gcount[g];
+    PetscInt *raw = rd->gnodes + rd->goff[g];
 
-    PetscCall(PetscSortRemoveDupsInt(&n, graw[g]));
+    ntotal = rd->goff[g + 1] - rd->goff[g];
+    PetscCall(PetscSortRemoveDupsInt(&ntotal, raw));
     grp->nnodes = 0;
-    for (PetscInt i = 0; i < n; i++)
-      if (new_index[graw[g][i]] >= 0) grp->nnodes++;
-    grp->ndropped = n - grp->nnodes;
+    for (PetscInt i = 0; i < ntotal; i++)
+      if (rd->new_index[raw[i]] >= 0) grp->nnodes++;
+    grp->ndropped = ntotal - grp->nnodes;
     PetscCall(PetscMalloc1(grp->nnodes, &grp->nodes));
     grp->nnodes = 0;
     /* raw order is file order, and so is the kept numbering: the list stays sorted */
-    for (PetscInt i = 0; i < n; i++)
-      if (new_index[graw[g][i]] >= 0) grp->nodes[grp->nnodes++] = new_index[graw[g][i]];
-    PetscCall(PetscFree(graw[g]));
+    for (PetscInt i = 0; i < ntotal; i++)
+      if (rd->new_index[raw[i]] >= 0) grp->nodes[grp->nnodes++] = rd->new_index[raw[i]];
     if (grp->ndropped) PetscCall(PetscInfo(NULL, "%s: group \"%s\": %" PetscInt_FMT " nodes not attached to solid elements dropped\n", rd->path, grp->name, grp->ndropped));
   }
-  PetscCall(PetscFree3(gcount, graw, gfill));
-  PetscCall(PetscFree(keys));
-  PetscCall(PetscFree(new_index));
   PetscFunctionReturn(0);
 }
 
@@ -954,6 +962,10 @@ static PetscErrorCode GmshReaderDestroy(GmshReader *rd)
   PetscCall(PetscFree(rd->s_nodes));
   PetscCall(PetscFree(rd->low_nodes));
   PetscCall(PetscFree(rd->blocks));
+  PetscCall(PetscFree(rd->new_index));
+  PetscCall(PetscFree(rd->keys));
+  PetscCall(PetscFree2(rd->goff, rd->gfill));
+  PetscCall(PetscFree(rd->gnodes));
   PetscFunctionReturn(0);
 }
 

@@ -18,7 +18,18 @@ PetscErrorCode CmsSummaryPrint(MPI_Comm comm, CmsModel model, CmsReduction red, 
     }
   PetscCall(PetscPrintf(comm, "flexcms %s: %s on %d rank(s), BLAS: %s\n", FLEXCMS_VERSION, red->method, (int)size, blas));
   PetscCall(PetscPrintf(comm, "  mesh %s: %" PetscInt_FMT " nodes, %" PetscInt_FMT " elements (%s), mass %.6g\n", model->mesh_path, model->nnodes_global, model->nelems_global, types, (double)model->mass_total));
-  PetscCall(PetscPrintf(comm, "  DOF: %" PetscInt_FMT " free, %" PetscInt_FMT " fixed, %" PetscInt_FMT " boundary; raw basis %" PetscInt_FMT " (%" PetscInt_FMT " constraint + %" PetscInt_FMT " normal), final %" PetscInt_FMT " modes\n", model->neq_global, model->nfixed_global, model->nboundary_global, red->nr, red->nb, red->nr - red->nb, red->nf));
+  {
+    PetscInt cnt[CMS_RAW_NKINDS] = {0};
+    char     raw[256] = "";
+    for (PetscInt j = 0; j < red->nr; j++) cnt[red->raw_kind[j]]++;
+    for (PetscInt k = 0; k < CMS_RAW_NKINDS; k++)
+      if (cnt[k]) {
+        char b[64];
+        PetscCall(PetscSNPrintf(b, sizeof(b), "%s%" PetscInt_FMT " %s", raw[0] ? " + " : "", cnt[k], CmsRawKindNames[k]));
+        PetscCall(PetscStrlcat(raw, b, sizeof(raw)));
+      }
+    PetscCall(PetscPrintf(comm, "  DOF: %" PetscInt_FMT " free, %" PetscInt_FMT " fixed, %" PetscInt_FMT " boundary; raw basis %" PetscInt_FMT " (%s), final %" PetscInt_FMT " modes\n", model->neq_global, model->nfixed_global, model->nboundary_global, red->nr, raw, red->nf));
+  }
   PetscCall(PetscPrintf(comm, "  numeric factorizations: %" PetscInt_FMT " (%.3f s)%s\n", red->nfactor, red->factor_time, red->shift != 0 ? "" : ""));
   if (red->shift != 0) PetscCall(PetscPrintf(comm, "  shift sigma = %.6e (rad/s)^2\n", (double)red->shift));
   PetscCall(PetscPrintf(comm, "  stage times [s]:"));
@@ -27,9 +38,13 @@ PetscErrorCode CmsSummaryPrint(MPI_Comm comm, CmsModel model, CmsReduction red, 
   PetscCall(PetscPrintf(comm, " total %.3f\n", t_total));
   {
     PetscReal rmax = 0;
+    PetscInt  nn   = 0;
     for (PetscInt j = 0; j < red->nr; j++)
-      if (red->raw_kind[j] == CMS_RAW_NORMAL) rmax = PetscMax(rmax, red->raw_resid[j]);
-    if (red->nr > red->nb) PetscCall(PetscPrintf(comm, "  eigensolver: %" PetscInt_FMT " normal modes, max relative residual %.3e, %" PetscInt_FMT " restarts\n", red->nr - red->nb, (double)rmax, red->eig_its));
+      if (red->raw_kind[j] == CMS_RAW_NORMAL) {
+        rmax = PetscMax(rmax, red->raw_resid[j]);
+        nn++;
+      }
+    if (nn) PetscCall(PetscPrintf(comm, "  eigensolver: %" PetscInt_FMT " normal modes, max relative residual %.3e, %" PetscInt_FMT " restarts\n", nn, (double)rmax, red->eig_its));
   }
   if (red->orthonormalize) PetscCall(PetscPrintf(comm, "  orthogonality: max|Phi'M Phi - I| = %.3e, max|Phi'K Phi - Lambda|/max(lambda) = %.3e; rigid modes %" PetscInt_FMT ", dependent removed %" PetscInt_FMT "\n", (double)red->orth_mass, (double)red->orth_stiff, red->nrigid, red->ndependent));
   PetscCall(PetscPrintf(comm, "  %5s %16s %-10s %-7s %12s\n", "mode", "frequency [Hz]", "kind", "enabled", "residual"));

@@ -108,3 +108,53 @@ PetscErrorCode CmsReductionAllocRaw(CmsReduction red, PetscInt nb, PetscInt nr)
   for (PetscInt j = 0; j < nr; j++) red->raw_kind[j] = j < nb ? CMS_RAW_CONSTRAINT : CMS_RAW_NORMAL;
   PetscFunctionReturn(0);
 }
+
+/* C (m x n) = op(A) (m x k) * B (k x n), column-major, op(A) = A or A^T (ta = "N" or "T"). */
+PetscErrorCode CmsGemm(const char ta[], PetscInt m, PetscInt n, PetscInt k, const PetscReal A[], PetscInt lda, const PetscReal B[], PetscInt ldb, PetscReal C[], PetscInt ldc)
+{
+  PetscBLASInt bm, bn, bk, blda, bldb, bldc;
+  PetscReal    one = 1, zero = 0;
+
+  PetscFunctionBeginUser;
+  if (!m || !n) PetscFunctionReturn(0);
+  if (!k) {
+    for (PetscInt j = 0; j < n; j++)
+      for (PetscInt i = 0; i < m; i++) C[i + j * ldc] = 0;
+    PetscFunctionReturn(0);
+  }
+  PetscCall(PetscBLASIntCast(m, &bm));
+  PetscCall(PetscBLASIntCast(n, &bn));
+  PetscCall(PetscBLASIntCast(k, &bk));
+  PetscCall(PetscBLASIntCast(PetscMax(lda, 1), &blda));
+  PetscCall(PetscBLASIntCast(PetscMax(ldb, 1), &bldb));
+  PetscCall(PetscBLASIntCast(PetscMax(ldc, 1), &bldc));
+  PetscCallBLAS("BLASgemm", BLASgemm_(ta, "N", &bm, &bn, &bk, &one, A, &blda, B, &bldb, &zero, C, &bldc));
+  PetscFunctionReturn(0);
+}
+
+
+/* Y = beta Y + alpha A G on the local rows: A, Y dense Mats with the same row layout, G (k x m)
+   replicated, column-major with leading dimension k. */
+PetscErrorCode CmsDenseAddProduct(Mat Y, PetscReal beta, PetscReal alpha, Mat A, const PetscReal G[])
+{
+  const PetscScalar *a;
+  PetscScalar       *y, *tmp;
+  PetscInt           n, k, m, lda, ldy;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetLocalSize(Y, &n, NULL));
+  PetscCall(MatGetSize(A, NULL, &k));
+  PetscCall(MatGetSize(Y, NULL, &m));
+  PetscCall(MatDenseGetLDA(A, &lda));
+  PetscCall(MatDenseGetLDA(Y, &ldy));
+  PetscCall(PetscMalloc1(PetscMax(n * m, 1), &tmp));
+  PetscCall(MatDenseGetArrayRead(A, &a));
+  PetscCall(CmsGemm("N", n, m, k, a, lda, G, k, tmp, n));
+  PetscCall(MatDenseRestoreArrayRead(A, &a));
+  PetscCall(MatDenseGetArray(Y, &y));
+  for (PetscInt j = 0; j < m; j++)
+    for (PetscInt i = 0; i < n; i++) y[i + j * ldy] = beta * y[i + j * ldy] + alpha * tmp[i + j * n];
+  PetscCall(MatDenseRestoreArray(Y, &y));
+  PetscCall(PetscFree(tmp));
+  PetscFunctionReturn(0);
+}

@@ -6,7 +6,7 @@
 /* sigma = -shift_rel * mean_j(K_jj / M_jj): the mean diagonal ratio is of the order of the
    highest eigenvalue of the mesh, so the shifted matrix is safely positive definite while the
    shift stays far below the elastic eigenvalues of interest. */
-static PetscErrorCode AutoShift(CmsReduction red, PetscReal *sigma)
+PetscErrorCode CmsReductionAutoShift(CmsReduction red, PetscReal *sigma)
 {
   Vec                dk, dm;
   const PetscScalar *k, *m;
@@ -48,7 +48,7 @@ static PetscErrorCode BuildModal(CmsReduction red, CmsTimer *timer)
   PetscCall(MatGetSize(red->K, &N, NULL));
   PetscCheck(nm > 0, comm, PETSC_ERR_USER_INPUT, "-cms_method modal needs -cms_nmodes > 0");
   PetscCheck(nm < N, comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " must be less than the %" PetscInt_FMT " free DOF", nm, N);
-  PetscCall(AutoShift(red, &sigma));
+  PetscCall(CmsReductionAutoShift(red, &sigma));
   red->shift = sigma;
   PetscCall(MatDuplicate(red->K, MAT_COPY_VALUES, &A));
   PetscCall(MatAXPY(A, -sigma, red->M, SAME_NONZERO_PATTERN));

@@ -25,29 +25,6 @@ static PetscErrorCode DenseSymEig(PetscInt n, PetscReal A[], PetscReal w[])
   PetscFunctionReturn(0);
 }
 
-/* C (m x n) = A (m x k) * B (k x n), column-major. */
-static PetscErrorCode Gemm(const char ta[], PetscInt m, PetscInt n, PetscInt k, const PetscReal A[], PetscInt lda, const PetscReal B[], PetscInt ldb, PetscReal C[], PetscInt ldc)
-{
-  PetscBLASInt bm, bn, bk, blda, bldb, bldc;
-  PetscReal    one = 1, zero = 0;
-
-  PetscFunctionBeginUser;
-  if (!m || !n) PetscFunctionReturn(0);
-  if (!k) {
-    for (PetscInt j = 0; j < n; j++)
-      for (PetscInt i = 0; i < m; i++) C[i + j * ldc] = 0;
-    PetscFunctionReturn(0);
-  }
-  PetscCall(PetscBLASIntCast(m, &bm));
-  PetscCall(PetscBLASIntCast(n, &bn));
-  PetscCall(PetscBLASIntCast(k, &bk));
-  PetscCall(PetscBLASIntCast(PetscMax(lda, 1), &blda));
-  PetscCall(PetscBLASIntCast(PetscMax(ldb, 1), &bldb));
-  PetscCall(PetscBLASIntCast(PetscMax(ldc, 1), &bldc));
-  PetscCallBLAS("BLASgemm", BLASgemm_(ta, "N", &bm, &bn, &bk, &one, A, &blda, B, &bldb, &zero, C, &bldc));
-  PetscFunctionReturn(0);
-}
-
 static PetscErrorCode AllocFinal(CmsReduction red, PetscInt nf)
 {
   PetscFunctionBeginUser;
@@ -89,30 +66,54 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
   red->ndependent = nr - nf;
   if (red->ndependent) PetscCall(CmsProgress(red->comm, "orthonormalization: %" PetscInt_FMT " dependent direction(s) of the raw basis removed (reduced mass singular to %g)", red->ndependent, (double)red->dependent_tol));
   PetscCheck(nf > 0, red->comm, PETSC_ERR_NOT_CONVERGED, "orthonormalization: the reduced mass matrix is zero");
-  /* Kw = W^T Khat W, then its eigenvectors Z: Q = W Z */
-  PetscCall(Gemm("N", nr, nf, nr, red->Khat, nr, W, nr, KW, nr));
-  PetscCall(PetscMalloc1(nf * nf, &Kw));
-  PetscCall(Gemm("T", nf, nf, nr, W, nr, KW, nr, Kw, nf));
-  for (PetscInt j = 0; j < nf; j++)
-    for (PetscInt i = j + 1; i < nf; i++) Kw[i + j * nf] = Kw[j + i * nf] = 0.5 * (Kw[i + j * nf] + Kw[j + i * nf]);
-  PetscCall(DenseSymEig(nf, Kw, lam));
-  PetscCall(PetscFree(red->Q));
-  PetscCall(PetscMalloc1(nr * nf, &red->Q));
-  PetscCall(Gemm("N", nr, nf, nf, W, nr, Kw, nf, red->Q, nr));
-
-  /* Phi = T Q on the local rows */
-  PetscCall(MatDestroy(&red->Phi));
+  /* Two passes at the full level ("twice is enough"): Phi1 = T W is M-orthonormal only to
+     u cond(Mhat), but G = Phi1^T M Phi1 measured on the full vectors is accurate, so
+     Phi2 = Phi1 G^{-1/2} is M-orthonormal to round-off. The Rayleigh-Ritz step on
+     Phi2^T K Phi2 then gives the eigenvectors Z: Phi = Phi2 Z, Q = W G^{-1/2} Z. */
   PetscCall(MatGetLocalSize(red->T, &m, NULL));
-  PetscCall(MatCreateDense(red->comm, m, PETSC_DECIDE, PETSC_DETERMINE, nf, NULL, &red->Phi));
-  PetscCall(PetscObjectSetName((PetscObject)red->Phi, "modes"));
-  PetscCall(MatDenseGetLDA(red->T, &ldt));
-  PetscCall(MatDenseGetArrayRead(red->T, &t));
-  PetscCall(MatDenseGetArrayWrite(red->Phi, &phi));
-  PetscCall(Gemm("N", m, nf, nr, t, ldt, red->Q, nr, phi, m));
-  PetscCall(MatDenseRestoreArrayWrite(red->Phi, &phi));
-  PetscCall(MatDenseRestoreArrayRead(red->T, &t));
-  PetscCall(MatAssemblyBegin(red->Phi, MAT_FINAL_ASSEMBLY));
-  PetscCall(MatAssemblyEnd(red->Phi, MAT_FINAL_ASSEMBLY));
+  {
+    Mat        Phi1, Phi2, AP;
+    PetscReal *G, *g, *W2, *WW2;
+
+    PetscCall(PetscMalloc4(nf * nf, &G, nf, &g, nf * nf, &W2, nr * nf, &WW2));
+    PetscCall(MatCreateDense(red->comm, m, PETSC_DECIDE, PETSC_DETERMINE, nf, NULL, &Phi1));
+    PetscCall(MatDenseGetLDA(red->T, &ldt));
+    PetscCall(MatDenseGetArrayRead(red->T, &t));
+    PetscCall(MatDenseGetArrayWrite(Phi1, &phi));
+    PetscCall(CmsGemm("N", m, nf, nr, t, ldt, W, nr, phi, m));
+    PetscCall(MatDenseRestoreArrayWrite(Phi1, &phi));
+    PetscCall(MatDenseRestoreArrayRead(red->T, &t));
+    PetscCall(MatAssemblyBegin(Phi1, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(Phi1, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatMatMult(red->M, Phi1, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &AP));
+    PetscCall(CmsDenseLocalGram(Phi1, AP, G));
+    PetscCall(MatDestroy(&AP));
+    PetscCall(DenseSymEig(nf, G, g));
+    for (PetscInt j = 0; j < nf; j++) {
+      PetscCheck(g[j] > 0, red->comm, PETSC_ERR_NOT_CONVERGED, "orthonormalization: the basis lost its independence (Gram eigenvalue %g)", (double)g[j]);
+      for (PetscInt i = 0; i < nf; i++) W2[i + j * nf] = G[i + j * nf] / PetscSqrtReal(g[j]);
+    }
+    PetscCall(MatCreateDense(red->comm, m, PETSC_DECIDE, PETSC_DETERMINE, nf, NULL, &Phi2));
+    PetscCall(CmsDenseAddProduct(Phi2, 0.0, 1.0, Phi1, W2));
+    PetscCall(MatDestroy(&Phi1));
+    PetscCall(MatMatMult(red->K, Phi2, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &AP));
+    PetscCall(PetscMalloc1(nf * nf, &Kw));
+    PetscCall(CmsDenseLocalGram(Phi2, AP, Kw));
+    PetscCall(MatDestroy(&AP));
+    for (PetscInt j = 0; j < nf; j++)
+      for (PetscInt i = j + 1; i < nf; i++) Kw[i + j * nf] = Kw[j + i * nf] = 0.5 * (Kw[i + j * nf] + Kw[j + i * nf]);
+    PetscCall(DenseSymEig(nf, Kw, lam));
+    PetscCall(MatDestroy(&red->Phi));
+    PetscCall(MatCreateDense(red->comm, m, PETSC_DECIDE, PETSC_DETERMINE, nf, NULL, &red->Phi));
+    PetscCall(PetscObjectSetName((PetscObject)red->Phi, "modes"));
+    PetscCall(CmsDenseAddProduct(red->Phi, 0.0, 1.0, Phi2, Kw));
+    PetscCall(MatDestroy(&Phi2));
+    PetscCall(PetscFree(red->Q));
+    PetscCall(PetscMalloc1(nr * nf, &red->Q));
+    PetscCall(CmsGemm("N", nr, nf, nf, W, nr, W2, nf, WW2, nr));
+    PetscCall(CmsGemm("N", nr, nf, nf, WW2, nr, Kw, nf, red->Q, nr));
+    PetscCall(PetscFree4(G, g, W2, WW2));
+  }
   PetscCall(PetscMalloc1(nf, &flip));
   PetscCall(CmsBasisFixSigns(red->Phi, red->sign_w, flip));
   for (PetscInt j = 0; j < nf; j++)
@@ -135,7 +136,7 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
     red->lambda[j]    = lam[j];
     red->gen_mass[j]  = 1.0;
     red->gen_stiff[j] = lam[j];
-    red->kind[j]      = lam[j] <= rtol2 ? CMS_MODE_RIGID : (lam[j] <= lcut * (1 + 1e-12) ? CMS_MODE_ELASTIC : CMS_MODE_BOUNDARY);
+    red->kind[j]      = lam[j] <= rtol2 ? CMS_MODE_RIGID : (lam[j] <= lcut * (1 + 1e-8) ? CMS_MODE_ELASTIC : CMS_MODE_BOUNDARY);
     red->enabled[j]   = red->kind[j] != CMS_MODE_RIGID;
     if (red->kind[j] == CMS_MODE_RIGID) red->nrigid++;
   }

@@ -2,7 +2,7 @@
    (raw basis -> projection -> orthonormalization -> a posteriori check). */
 #include "flexcms.h"
 
-const char *const CmsRawKindNames[]  = {"constraint", "normal"};
+const char *const CmsRawKindNames[]  = {"constraint", "normal", "rigid", "attachment"};
 const char *const CmsModeKindNames[] = {"rigid", "elastic", "boundary", "constraint", "normal"};
 
 static PetscFunctionList CmsReductionList       = NULL;
@@ -23,6 +23,7 @@ PetscErrorCode CmsReductionRegisterAll(void)
   CmsReductionRegistered = PETSC_TRUE;
   PetscCall(CmsReductionRegister("cb", CmsReductionCreate_CB));
   PetscCall(CmsReductionRegister("modal", CmsReductionCreate_Modal));
+  PetscCall(CmsReductionRegister("cc", CmsReductionCreate_CC));
   PetscFunctionReturn(0);
 }
 
@@ -41,6 +42,7 @@ PetscErrorCode CmsReductionCreate(MPI_Comm comm, CmsReduction *red)
   r->dependent_tol  = 1e-10;
   r->shift_rel      = 1e-8;
   r->max_rigid      = 6;
+  r->rigid_check_tol = 1e-8;
   r->check          = PETSC_TRUE;
   r->shift          = 0;
   PetscCall(PetscStrncpy(r->method, "cb", sizeof(r->method)));
@@ -66,13 +68,22 @@ PetscErrorCode CmsReductionSetOperators(CmsReduction red, Mat K, Mat M, IS is_b,
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode CmsReductionSetRigidBodyModes(CmsReduction red, Mat R)
+{
+  PetscFunctionBeginUser;
+  if (R) PetscCall(PetscObjectReference((PetscObject)R));
+  PetscCall(MatDestroy(&red->R));
+  red->R = R;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CmsReductionSetType(CmsReduction red, const char method[])
 {
   PetscErrorCode (*create)(CmsReduction);
 
   PetscFunctionBeginUser;
   PetscCall(PetscFunctionListFind(CmsReductionList, method, &create));
-  PetscCheck(create, red->comm, PETSC_ERR_USER_INPUT, "unknown -cms_method \"%s\" (available: cb, modal)", method);
+  PetscCheck(create, red->comm, PETSC_ERR_USER_INPUT, "unknown -cms_method \"%s\" (available: cb, cc, modal)", method);
   PetscCall(PetscStrncpy(red->method, method, sizeof(red->method)));
   PetscCall((*create)(red));
   PetscFunctionReturn(0);
@@ -86,13 +97,14 @@ PetscErrorCode CmsReductionSetFromOptions(CmsReduction red)
   PetscCall(PetscStrncpy(method, red->method, sizeof(method)));
   PetscOptionsBegin(red->comm, NULL, "flexcms reduction", NULL);
   PetscCall(PetscOptionsFList("-cms_method", "Reduction method", "CmsReductionSetType", CmsReductionList, method, method, sizeof(method), NULL));
-  PetscCall(PetscOptionsInt("-cms_nmodes", "Number of normal modes (fixed-boundary for cb; of the model, rigid ones included, for modal)", NULL, red->nmodes, &red->nmodes, NULL));
+  PetscCall(PetscOptionsInt("-cms_nmodes", "Number of normal modes (fixed-boundary for cb; elastic free-interface for cc; of the model, rigid ones included, for modal)", NULL, red->nmodes, &red->nmodes, NULL));
   PetscCall(PetscOptionsInt("-cms_block_size", "Right-hand sides per block in the static (constraint-mode) solves", NULL, red->block_size, &red->block_size, NULL));
   PetscCall(PetscOptionsBool("-cms_orthonormalize", "Orthonormalize the raw CMS basis (dense eigensolve of the reduced model)", NULL, red->orthonormalize, &red->orthonormalize, NULL));
   PetscCall(PetscOptionsReal("-cms_rigid_tol", "A mode is rigid if its frequency is at most this times the highest frequency of the reduced model", NULL, red->rigid_tol, &red->rigid_tol, NULL));
   PetscCall(PetscOptionsInt("-cms_max_rigid", "Most zero-frequency modes accepted; more is a mechanism and an error", NULL, red->max_rigid, &red->max_rigid, NULL));
   PetscCall(PetscOptionsReal("-cms_dependent_tol", "Reduced-mass directions below this (relative, after diagonal scaling) are dependent and removed", NULL, red->dependent_tol, &red->dependent_tol, NULL));
   PetscCall(PetscOptionsReal("-cms_shift_rel", "modal: shift sigma = -shift_rel * mean(diag K / diag M) of the factorization K - sigma M", NULL, red->shift_rel, &red->shift_rel, NULL));
+  PetscCall(PetscOptionsReal("-cms_rigid_check_tol", "cc: a geometric rigid motion is accepted if ||K phi|| <= tol ||K|| ||phi||", NULL, red->rigid_check_tol, &red->rigid_check_tol, NULL));
   PetscCall(PetscOptionsBool("-cms_check", "A posteriori check: full-model residual of every final mode and orthogonality", NULL, red->check, &red->check, NULL));
   PetscOptionsEnd();
   PetscCheck(red->nmodes >= 0, red->comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " must be non-negative", red->nmodes);
@@ -132,6 +144,7 @@ PetscErrorCode CmsReductionDestroy(CmsReduction *red)
   PetscCall(MatDestroy(&r->M));
   PetscCall(ISDestroy(&r->is_b));
   PetscCall(VecDestroy(&r->sign_w));
+  PetscCall(MatDestroy(&r->R));
   PetscCall(MatDestroy(&r->T));
   PetscCall(MatDestroy(&r->Phi));
   PetscCall(PetscFree3(r->raw_kind, r->raw_lambda, r->raw_resid));

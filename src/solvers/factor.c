@@ -58,7 +58,7 @@ PetscErrorCode CmsFactorMatSolve(CmsFactor *f, Mat B, Mat X, PetscInt block_size
     PetscCall(KSPMatSolve(f->ksp, Bk, Xk));
     PetscCall(MatDenseRestoreSubMatrix(X, &Xk));
     PetscCall(MatDenseRestoreSubMatrix(B, &Bk));
-    if (nblocks > 1) PetscCall(CmsProgress(PetscObjectComm((PetscObject)B), "%s: block %" PetscInt_FMT "/%" PetscInt_FMT " done (%" PetscInt_FMT " right-hand sides)", what, k + 1, nblocks, c1));
+    if (nblocks > 1 && what) PetscCall(CmsProgress(PetscObjectComm((PetscObject)B), "%s: block %" PetscInt_FMT "/%" PetscInt_FMT " done (%" PetscInt_FMT " right-hand sides)", what, k + 1, nblocks, c1));
   }
   PetscFunctionReturn(0);
 }

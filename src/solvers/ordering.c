@@ -132,7 +132,7 @@ static PetscErrorCode MatGetOrdering_CmsMetisND(Mat mat, MatOrderingType type, I
     xadj[g + 1] = (idx_t)nedges;
     vwgt[g]     = (idx_t)(gstart[g + 1] - gstart[g]);
   }
-  PetscCall(MatRestoreRowIJ(G, 0, PETSC_TRUE, PETSC_FALSE, &n, &ia, &ja, &done));
+  PetscCall(MatRestoreRowIJ(G, 0, PETSC_TRUE, PETSC_FALSE, NULL, &ia, &ja, &done));
   PetscCall(MatDestroy(&B));
   PetscCall(PetscInfo(mat, "METIS ND on %" PetscInt_FMT " vertices (%" PetscInt_FMT " rows, %.2f rows per vertex), %" PetscInt_FMT " edges\n", ng, n, ng ? (double)n / ng : 0.0, nedges / 2));
 

@@ -1,0 +1,285 @@
+/* Craig-Chang (eqs. 17-20; Craig and Chang, AIAA 77-405): rigid-body modes, free-interface
+   normal modes and residual inertia-relief attachment modes, from ONE factorization of
+   A = K - sigma M (sigma < 0 small: K of a free part is singular and is never factored).
+
+   Attachment mode of boundary DOF j:  psi_j = G_r e_j,  G_r = P^T K^+ P - Phi_e Lambda_e^{-1} Phi_e^T,
+   P = I - M Phi_r Phi_r^T (inertia relief), K^+ the elastic flexibility. y = P^T K^+ P f is the
+   solution of K y = P f that is M-orthogonal to the rigid modes. It is obtained exactly with the
+   shifted factor by the fixed point  y <- P^T A^{-1} (P f - sigma M y)  (A y = K y - sigma M y),
+   which contracts by |sigma| / (lambda_1 + |sigma|) per step on the elastic components. */
+#include "flexcms.h"
+#include <petscblaslapack.h>
+
+/* Rigid-body modes: the combinations of the geometric motions R that K annihilates, checked by
+   ||K phi|| <= rigid_check_tol ||K||_inf ||phi||, M-orthonormal. A supported part has none (or
+   fewer than 6). */
+static PetscErrorCode RigidModes(CmsReduction red, Mat *Phir, PetscInt *nrig)
+{
+  Mat       MR, Rt, KRt;
+  PetscReal G[36], s[6], Kr[36], mu[6], knorm, W[36], V[36], smax = 0, *acc;
+  PetscInt  k = 0, nr = 0, n;
+
+  PetscFunctionBeginUser;
+  *Phir = NULL;
+  *nrig = 0;
+  if (!red->R) PetscFunctionReturn(0);
+  PetscCall(MatGetLocalSize(red->R, &n, NULL));
+  PetscCall(MatMatMult(red->M, red->R, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &MR));
+  PetscCall(CmsDenseLocalGram(red->R, MR, G));
+  PetscCall(MatDestroy(&MR));
+  {
+    PetscBLASInt six = 6, lwork = 36, info;
+    PetscReal    work[36];
+    LAPACKsyev_("V", "U", &six, G, &six, s, work, &lwork, &info);
+    PetscCheck(!info, PETSC_COMM_SELF, PETSC_ERR_LIB, "dsyev failed");
+  }
+  for (PetscInt j = 0; j < 6; j++) smax = PetscMax(smax, s[j]);
+  for (PetscInt j = 0; j < 6; j++)
+    if (s[j] > 1e-12 * smax) {
+      for (PetscInt i = 0; i < 6; i++) W[i + 6 * k] = G[i + 6 * j] / PetscSqrtReal(s[j]);
+      k++;
+    }
+  /* Rt = R W: M-orthonormal geometric motions */
+  PetscCall(MatCreateDense(red->comm, n, PETSC_DECIDE, PETSC_DETERMINE, k, NULL, &Rt));
+  PetscCall(MatZeroEntries(Rt));
+  {
+    Mat Rk;
+    PetscCall(MatDenseGetSubMatrix(red->R, PETSC_DECIDE, PETSC_DECIDE, 0, 6, &Rk));
+    PetscCall(CmsDenseAddProduct(Rt, 0.0, 1.0, Rk, W));
+    PetscCall(MatDenseRestoreSubMatrix(red->R, &Rk));
+  }
+  PetscCall(MatMatMult(red->K, Rt, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &KRt));
+  PetscCall(CmsDenseLocalGram(Rt, KRt, Kr));
+  {
+    PetscBLASInt bk = (PetscBLASInt)k, lwork = 36, info;
+    PetscReal    work[36];
+    if (k) LAPACKsyev_("V", "U", &bk, Kr, &bk, mu, work, &lwork, &info);
+  }
+  /* ||K Rt v|| for each eigenvector v of Rt^T K Rt (||Rt v||_M = 1; ||Rt v||_2 measured too) */
+  PetscCall(PetscCalloc1(2 * PetscMax(k, 1), &acc));
+  {
+    Mat KV, V0;
+    PetscCall(MatCreateDense(red->comm, n, PETSC_DECIDE, PETSC_DETERMINE, k, NULL, &KV));
+    PetscCall(MatCreateDense(red->comm, n, PETSC_DECIDE, PETSC_DETERMINE, k, NULL, &V0));
+    PetscCall(CmsDenseAddProduct(KV, 0.0, 1.0, KRt, Kr));
+    PetscCall(CmsDenseAddProduct(V0, 0.0, 1.0, Rt, Kr));
+    PetscCall(MatGetColumnNorms(KV, NORM_2, acc));
+    PetscCall(MatGetColumnNorms(V0, NORM_2, acc + k));
+    PetscCall(MatNorm(red->K, NORM_INFINITY, &knorm));
+    for (PetscInt j = 0; j < k; j++)
+      if (acc[j] <= red->rigid_check_tol * knorm * acc[k + j]) {
+        for (PetscInt i = 0; i < k; i++) V[i + k * nr] = Kr[i + k * j];
+        nr++;
+      }
+    PetscCall(MatDestroy(&KV));
+    if (nr) {
+      PetscCall(MatCreateDense(red->comm, n, PETSC_DECIDE, PETSC_DETERMINE, nr, NULL, Phir));
+      PetscCall(CmsDenseAddProduct(*Phir, 0.0, 1.0, Rt, V));
+    }
+    PetscCall(MatDestroy(&V0));
+  }
+  PetscCall(CmsProgress(red->comm, "rigid-body modes: %" PetscInt_FMT " of the 6 geometric motions are in the null space of K", nr));
+  PetscCall(PetscFree(acc));
+  PetscCall(MatDestroy(&KRt));
+  PetscCall(MatDestroy(&Rt));
+  *nrig = nr;
+  PetscFunctionReturn(0);
+}
+
+/* Y <- Y - Phir (M Phir)^T Y: remove the rigid components (M-orthogonal projection P^T). */
+static PetscErrorCode ProjectOutRigid(Mat Y, Mat Phir, Mat MPhir, PetscInt nrig)
+{
+  PetscReal *G;
+  PetscInt   nb;
+
+  PetscFunctionBeginUser;
+  if (!nrig) PetscFunctionReturn(0);
+  PetscCall(MatGetSize(Y, NULL, &nb));
+  PetscCall(PetscMalloc1(nrig * nb, &G));
+  PetscCall(CmsDenseLocalGram(MPhir, Y, G));
+  PetscCall(CmsDenseAddProduct(Y, 1.0, -1.0, Phir, G));
+  PetscCall(PetscFree(G));
+  PetscFunctionReturn(0);
+}
+
+/* Rows of the dense V at the boundary equations, as a replicated k x nb array (column-major). */
+static PetscErrorCode BoundaryRows(Mat V, IS is_b, PetscInt rstart, PetscInt bstart, PetscInt nb, PetscReal **C)
+{
+  const PetscScalar *v;
+  const PetscInt    *ib;
+  PetscInt           k, nbl, ld;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetSize(V, NULL, &k));
+  PetscCall(PetscCalloc1(PetscMax(k * nb, 1), C));
+  PetscCall(ISGetLocalSize(is_b, &nbl));
+  PetscCall(ISGetIndices(is_b, &ib));
+  PetscCall(MatDenseGetLDA(V, &ld));
+  PetscCall(MatDenseGetArrayRead(V, &v));
+  for (PetscInt q = 0; q < nbl; q++)
+    for (PetscInt r = 0; r < k; r++) (*C)[r + (bstart + q) * k] = v[(ib[q] - rstart) + r * ld];
+  PetscCall(MatDenseRestoreArrayRead(V, &v));
+  PetscCall(ISRestoreIndices(is_b, &ib));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, *C, (PetscMPIInt)(k * nb), MPIU_REAL, MPIU_SUM, PetscObjectComm((PetscObject)V)));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
+{
+  MPI_Comm       comm = red->comm;
+  Mat            A, Phir = NULL, MPhir = NULL, F, Y, Ynew, MY;
+  CmsFactor      f;
+  CmsEigenResult eig;
+  Vec           *defl = NULL;
+  PetscInt       N, n, nm = red->nmodes, nb, nbl, nrig, rstart, bstart = 0, its;
+  PetscReal      sigma, *C, diff = 0;
+  PetscMPIInt    rank;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCall(MatGetSize(red->K, &N, NULL));
+  PetscCall(MatGetLocalSize(red->K, &n, NULL));
+  PetscCall(MatGetOwnershipRange(red->K, &rstart, NULL));
+  PetscCheck(red->is_b, comm, PETSC_ERR_USER_INPUT, "-cms_method cc needs boundary DOF: give -interface group,...");
+  PetscCall(ISGetSize(red->is_b, &nb));
+  PetscCheck(nb > 0, comm, PETSC_ERR_USER_INPUT, "-cms_method cc needs boundary DOF: the -interface groups give none");
+  PetscCall(ISGetLocalSize(red->is_b, &nbl));
+  PetscCallMPI(MPI_Exscan(&nbl, &bstart, 1, MPIU_INT, MPI_SUM, comm));
+  if (!rank) bstart = 0;
+
+  PetscCall(CmsReductionAutoShift(red, &sigma));
+  red->shift = sigma;
+  PetscCall(MatDuplicate(red->K, MAT_COPY_VALUES, &A));
+  PetscCall(MatAXPY(A, -sigma, red->M, SAME_NONZERO_PATTERN));
+  PetscCall(CmsFactorCreate(A, "factor_", timer, &f));
+  PetscCall(CmsProgress(comm, "factorization of K - sigma M (%" PetscInt_FMT " DOF, sigma = %g): %.2f s", N, (double)sigma, f.factor_time));
+
+  /* rigid-body modes */
+  PetscCall(CmsStagePush(timer, CMS_STAGE_EIGEN));
+  PetscCall(RigidModes(red, &Phir, &nrig));
+  PetscCheck(nm + nrig + nb <= N, comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " + %" PetscInt_FMT " rigid + %" PetscInt_FMT " boundary DOF exceed the %" PetscInt_FMT " free DOF", nm, nrig, nb, N);
+  if (nrig) {
+    PetscCall(MatMatMult(red->M, Phir, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &MPhir));
+    PetscCall(PetscMalloc1(nrig, &defl));
+    for (PetscInt j = 0; j < nrig; j++) {
+      Vec c;
+      PetscCall(MatDenseGetColumnVecRead(Phir, j, &c));
+      PetscCall(VecDuplicate(c, &defl[j]));
+      PetscCall(VecCopy(c, defl[j]));
+      PetscCall(MatDenseRestoreColumnVecRead(Phir, j, &c));
+    }
+  }
+  PetscCall(CmsStagePop(timer));
+
+  /* residual inertia-relief attachment modes */
+  PetscCall(CmsStagePush(timer, CMS_STAGE_CONSTRAINT));
+  PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, nb, NULL, &F));
+  PetscCall(MatZeroEntries(F));
+  {
+    const PetscInt *ib;
+    PetscCall(ISGetIndices(red->is_b, &ib));
+    for (PetscInt q = 0; q < nbl; q++) PetscCall(MatSetValue(F, ib[q], bstart + q, 1.0, INSERT_VALUES));
+    PetscCall(ISRestoreIndices(red->is_b, &ib));
+    PetscCall(MatAssemblyBegin(F, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(F, MAT_FINAL_ASSEMBLY));
+  }
+  if (nrig) { /* F = P E = E - M Phir Phir[b,:]^T */
+    PetscCall(BoundaryRows(Phir, red->is_b, rstart, bstart, nb, &C));
+    PetscCall(CmsDenseAddProduct(F, 1.0, -1.0, MPhir, C));
+    PetscCall(PetscFree(C));
+  }
+  PetscCall(MatDuplicate(F, MAT_DO_NOT_COPY_VALUES, &Y));
+  PetscCall(MatDuplicate(F, MAT_DO_NOT_COPY_VALUES, &Ynew));
+  PetscCall(CmsFactorMatSolve(&f, F, Y, red->block_size, "attachment modes"));
+  PetscCall(ProjectOutRigid(Y, Phir, MPhir, nrig));
+  MY = NULL;
+  for (its = 1; its <= 100; its++) {
+    PetscReal ny, prev = diff;
+    PetscCall(MatMatMult(red->M, Y, MY ? MAT_REUSE_MATRIX : MAT_INITIAL_MATRIX, PETSC_DEFAULT, &MY));
+    PetscCall(MatAYPX(MY, -sigma, F, SAME_NONZERO_PATTERN)); /* MY <- F - sigma M Y */
+    PetscCall(CmsFactorMatSolve(&f, MY, Ynew, red->block_size, NULL));
+    PetscCall(ProjectOutRigid(Ynew, Phir, MPhir, nrig));
+    PetscCall(MatAXPY(Y, -1.0, Ynew, SAME_NONZERO_PATTERN));
+    PetscCall(MatNorm(Y, NORM_FROBENIUS, &diff));
+    PetscCall(MatNorm(Ynew, NORM_FROBENIUS, &ny));
+    PetscCall(MatCopy(Ynew, Y, SAME_NONZERO_PATTERN));
+    diff /= ny;
+    if (diff < 1e-14) break;
+    /* no contraction: K has a null direction beyond the rigid modes (a mechanism) */
+    PetscCheck(its < 4 || diff < 0.9 * prev, comm, PETSC_ERR_USER_INPUT, "cc: the part has zero-energy deformation modes besides its %" PetscInt_FMT " rigid-body modes (a mechanism, e.g. pieces joined by a single node or edge, or loose elements): the residual flexibility does not exist; fix the mesh or use -cms_method cb", nrig);
+  }
+  PetscCheck(diff < 1e-10, comm, PETSC_ERR_NOT_CONVERGED, "cc: the deflated flexibility iteration did not converge (relative change %g after %" PetscInt_FMT " iterations): the shift is too large for this part; lower -cms_shift_rel", (double)diff, its);
+  red->attach_its = its;
+  PetscCall(CmsProgress(comm, "attachment modes: flexibility converged in %" PetscInt_FMT " iterations (relative change %.1e)", its, (double)diff));
+  PetscCall(CmsStagePop(timer));
+
+  /* free-interface elastic modes (after the static solves: SLEPc releases the shared KSP) */
+  PetscCall(CmsStagePush(timer, CMS_STAGE_EIGEN));
+  PetscCall(PetscMemzero(&eig, sizeof(eig)));
+  if (nm > 0) {
+    PetscCall(CmsEigenSolve(&f, red->M, sigma, nm, nrig, defl, "free_", &eig));
+    PetscCall(CmsBasisFixSigns(eig.V, red->sign_w, NULL));
+  }
+  PetscCall(CmsStagePop(timer));
+  PetscCall(CmsStagePush(timer, CMS_STAGE_CONSTRAINT));
+
+  /* subtract the retained elastic modes' flexibility: Psi = Y - Phi_e Lambda_e^{-1} Phi_e[b,:]^T */
+  if (nm > 0) {
+    PetscCall(BoundaryRows(eig.V, red->is_b, rstart, bstart, nb, &C));
+    for (PetscInt q = 0; q < nb; q++)
+      for (PetscInt r = 0; r < nm; r++) C[r + q * nm] /= eig.lambda[r];
+    PetscCall(CmsDenseAddProduct(Y, 1.0, -1.0, eig.V, C));
+    PetscCall(PetscFree(C));
+  }
+  PetscCall(CmsStagePop(timer));
+
+  /* T = [Phi_r | Phi_e | Psi] */
+  PetscCall(CmsReductionAllocRaw(red, nb, nrig + nm + nb));
+  for (PetscInt j = 0; j < red->nr; j++) {
+    red->raw_kind[j] = j < nrig ? CMS_RAW_RIGID : (j < nrig + nm ? CMS_RAW_NORMAL : CMS_RAW_ATTACHMENT);
+    if (j >= nrig && j < nrig + nm) {
+      red->raw_lambda[j] = eig.lambda[j - nrig];
+      red->raw_resid[j]  = eig.resid[j - nrig];
+    }
+  }
+  red->eig_its     = eig.its;
+  red->factor_time = f.factor_time;
+  red->nfactor     = f.nfactor;
+  PetscCall(MatDestroy(&red->T));
+  PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, red->nr, NULL, &red->T));
+  PetscCall(PetscObjectSetName((PetscObject)red->T, "cms_basis"));
+  {
+    Mat parts[3] = {Phir, eig.V, Y};
+    PetscInt off = 0;
+    for (PetscInt p = 0; p < 3; p++) {
+      PetscInt nc;
+      Mat      sub;
+      if (!parts[p]) continue;
+      PetscCall(MatGetSize(parts[p], NULL, &nc));
+      if (!nc) continue;
+      PetscCall(MatDenseGetSubMatrix(red->T, PETSC_DECIDE, PETSC_DECIDE, off, off + nc, &sub));
+      PetscCall(MatCopy(parts[p], sub, SAME_NONZERO_PATTERN));
+      PetscCall(MatDenseRestoreSubMatrix(red->T, &sub));
+      off += nc;
+    }
+  }
+  for (PetscInt j = 0; j < nrig; j++) PetscCall(VecDestroy(&defl[j]));
+  PetscCall(PetscFree(defl));
+  PetscCall(CmsEigenResultDestroy(&eig));
+  PetscCall(MatDestroy(&MY));
+  PetscCall(MatDestroy(&Y));
+  PetscCall(MatDestroy(&Ynew));
+  PetscCall(MatDestroy(&F));
+  PetscCall(MatDestroy(&Phir));
+  PetscCall(MatDestroy(&MPhir));
+  PetscCall(CmsFactorDestroy(&f));
+  PetscCall(MatDestroy(&A));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsReductionCreate_CC(CmsReduction red)
+{
+  PetscFunctionBeginUser;
+  red->build = BuildCC;
+  PetscFunctionReturn(0);
+}
