@@ -9,6 +9,8 @@ typedef enum {
   CMS_ELEM_HEX8,
   CMS_ELEM_HEX20,
   CMS_ELEM_WEDGE6,
+  CMS_ELEM_BEAM2, /* 2-node 3D beam, 6 DOF per node */
+  CMS_ELEM_POINT, /* point mass at one node */
   CMS_ELEM_NTYPES
 } CmsElemType;
 
@@ -50,3 +52,25 @@ PetscErrorCode CmsElemShapeFunctions(CmsElemType type, const PetscReal xi[], Pet
    and on an inadmissible material (E <= 0, nu <= -1 or nu >= 0.5, rho < 0).
    No allocation: safe to call once per element in assembly loops. */
 PetscErrorCode CmsElemSolidMatrices(CmsElemType type, const PetscReal x[], const CmsMaterial *mat, PetscReal Ke[], PetscReal Me[], PetscReal *volume);
+
+/* ---- Beams and point masses (src/elements/beam.c, docs/beams.md): 6 DOF per node ---- */
+
+/* 2-node 3D beam section (consistent units of the mesh). */
+typedef struct {
+  PetscReal A, Iy, Iz, J; /* area, second moments about the local y and z axes, torsion constant */
+  PetscReal ky, kz;       /* shear correction factors (Timoshenko); 0 = Euler-Bernoulli (no shear deformation).
+                             ky: shear along local y (x-y bending plane, Iz); kz: shear along local z (x-z plane, Iy) */
+  PetscReal v[3];         /* orientation vector: local y axis = component of v normal to the beam axis */
+} CmsBeamSection;
+
+/* 12x12 row-major stiffness and consistent mass (translational + rotary inertia) in GLOBAL
+   axes; dof order per node: ux uy uz rx ry rz (node 0 then node 1). Ke or Me may be NULL.
+   x: the two nodes' coordinates; length: element length (may be NULL).
+   Errors (PETSC_ERR_USER_INPUT): zero length, v parallel to the axis, non-positive A/Iy/Iz/J,
+   negative ky/kz, E <= 0, rho < 0, nu out of (-1, 0.5). */
+PetscErrorCode CmsElemBeamMatrices(const PetscReal x[6], const CmsMaterial *mat, const CmsBeamSection *sec, PetscReal Ke[], PetscReal Me[], PetscReal *length);
+/* 6x6 row-major mass of a point mass (Nastran CONM2-like) at a 6-DOF node: m I3 on the
+   translations and the inertia tensor (3x3 row-major, about the node; NULL = zero) on the
+   rotations. (Not named I: complex.h, included by PETSc, defines I.)
+   Errors (PETSC_ERR_USER_INPUT): m < 0, inertia not symmetric or not positive semi-definite. */
+PetscErrorCode CmsElemPointMass(PetscReal m, const PetscReal inertia[9], PetscReal Me[]);

@@ -27,6 +27,11 @@ typedef struct {
   PetscInt    *elem_group; /* [nelems] index into groups of the element's volume group, -1 if none */
   PetscInt     ngroups;
   CmsGroup    *groups;
+  /* beam (line2) elements of the requested beam groups */
+  PetscInt     nlines;
+  PetscInt    *line_nodes; /* [nlines][2] node indices */
+  PetscInt    *line_group; /* [nlines] index into groups */
+  PetscInt    *line_ids;   /* [nlines] Gmsh element tags */
 } CmsMesh;
 
 /* Read a Gmsh MSH 4.1 file (ASCII or binary) on the calling rank. Errors (PETSC_ERR_FILE_*,
@@ -36,6 +41,9 @@ typedef struct {
    first one listed for that entity in $Entities. Every array is its own PetscMalloc1()
    allocation, released by CmsMeshDestroy(). */
 PetscErrorCode CmsMeshLoadGmsh(const char path[], CmsMesh *mesh);
+/* The same, also keeping the 2-node line elements of the named physical groups as beams (their
+   nodes are kept too). A mesh needs solid or beam elements. */
+PetscErrorCode CmsMeshLoadGmshBeams(const char path[], PetscInt nbeam, const char *const beam_groups[], CmsMesh *mesh);
 PetscErrorCode CmsMeshDestroy(CmsMesh *mesh);
 /* Index of the group named `name` (any dimension), -1 when there is none. */
 PetscErrorCode CmsMeshFindGroup(const CmsMesh *mesh, const char name[], PetscInt *index);

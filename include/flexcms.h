@@ -55,11 +55,46 @@ PetscErrorCode CmsProgressSetFromOptions(MPI_Comm comm);
    DOFs). K and M are assembled on the free DOFs only; fixed DOFs are removed.
    --------------------------------------------------------------------------------------- */
 #define CMS_MAX_COMP 6 /* ux uy uz rx ry rz */
+#define CMS_EQ_FIXED     (-1) /* removed by a support */
+#define CMS_EQ_NONE      (-2) /* the node has no such component (rotations of a solid node) */
+#define CMS_EQ_DEPENDENT (-3) /* eliminated by an RBE2 spider */
 
 typedef struct {
   char      group[CMS_NAME_LEN];
   PetscInt  mask; /* bit c set: component c is fixed */
 } CmsSupport;
+
+typedef enum {
+  CMS_SPIDER_RBE2, /* rigid: dependent nodes follow the independent node rigidly */
+  CMS_SPIDER_RBE3  /* interpolation (not implemented yet) */
+} CmsSpiderType;
+
+/* An attachment point: a 6-DOF node tied to the nodes of a physical group (replicated). */
+typedef struct {
+  char          group[CMS_NAME_LEN];
+  CmsSpiderType type;
+  PetscInt      mesh_node; /* -spider_<group>_node: tag of an existing mesh node used as the independent node, or -1 */
+  PetscBool     has_point; /* -spider_<group>_point x,y,z given */
+  PetscReal     x[3];      /* position of the independent node */
+  PetscInt      node_id;   /* its node id (new nodes get ids above the mesh's largest tag) */
+  PetscInt      eq[6];     /* its global equation numbers (-1 fixed) */
+  PetscInt      ndep;      /* dependent nodes */
+} CmsSpider;
+
+/* Beam section and material of one physical group of line elements. */
+typedef struct {
+  char           group[CMS_NAME_LEN];
+  CmsBeamSection sec;
+  PetscBool      has_v; /* orientation vector given */
+  PetscInt       mat;   /* index into the materials (the group's) */
+} CmsBeamGroup;
+
+/* Point mass (CONM2-like) of one physical group: on every node of the group. */
+typedef struct {
+  char      group[CMS_NAME_LEN];
+  PetscReal m;    /* mass */
+  PetscReal inertia[9]; /* inertia tensor about the node, row-major */
+} CmsPointMassGroup;
 
 typedef struct _n_CmsModel *CmsModel;
 struct _n_CmsModel {
@@ -70,6 +105,12 @@ struct _n_CmsModel {
   CmsSupport *supports;
   PetscInt    ninterfaces;
   char      (*interfaces)[CMS_NAME_LEN];
+  PetscInt           nspiders;
+  CmsSpider         *spiders;
+  PetscInt           nbeamgroups;
+  CmsBeamGroup      *beamgroups;
+  PetscInt           npmgroups;
+  CmsPointMassGroup *pmgroups;
   /* materials: one per volume group of the mesh plus the default (last) */
   PetscInt     nmat;
   CmsMaterial *mat;
@@ -80,12 +121,18 @@ struct _n_CmsModel {
   PetscInt *group_dim;
   PetscInt  nelems_global;
   PetscInt  elem_type_count[CMS_ELEM_NTYPES];
-  /* nodes: global count, this rank's owned block [node_start, node_start + nnodes) */
-  PetscInt   ncomp; /* components per node (3 for solids) */
+  /* nodes: global count, this rank's owned block [node_start, node_start + nnodes); spider
+     nodes are nodes too. DOFs ("/dofs" order): node-major, node_ncomp[a] components each,
+     this rank's block [dof_start, dof_start + ndof) */
   PetscInt   nnodes_global, node_start, nnodes;
-  PetscInt  *node_ids; /* [nnodes] Gmsh tags */
-  PetscReal *coords;   /* [nnodes][3] */
-  PetscInt  *node_eq;  /* [nnodes][ncomp] global equation number, -1 if fixed */
+  PetscInt   ndof_global, dof_start, ndof;
+  PetscInt  *node_ids;    /* [nnodes] Gmsh tags (spider nodes: above the largest mesh tag) */
+  PetscReal *coords;      /* [nnodes][3] */
+  PetscInt  *node_ncomp;  /* [nnodes] 3 (solid) or 6 (beam, spider node) */
+  PetscInt  *node_eq;     /* [nnodes][CMS_MAX_COMP] equation, CMS_EQ_FIXED, CMS_EQ_DEPENDENT, or CMS_EQ_NONE */
+  PetscInt  *node_spider; /* [nnodes] RBE2 spider the node depends on, -1 */
+  PetscInt  *node_attach; /* [nnodes] spider index if the node is a spider's independent node, -1 */
+  PetscInt   nbeams_global, npoints_global;
   /* equations: global count, this rank's block [eq_start, eq_start + neq) */
   PetscInt   neq_global, eq_start, neq;
   PetscInt   nfixed_global;
@@ -95,13 +142,18 @@ struct _n_CmsModel {
   PetscInt     nelems;
   CmsElemType *elem_type;
   PetscInt    *elem_id;  /* Gmsh tag */
-  PetscInt    *elem_mat; /* index into mat */
-  PetscInt    *elem_ptr; /* [nelems+1] offsets in nodes; coords at 3*ptr, eqs at ncomp*ptr */
+  PetscInt    *elem_mat; /* solids: index into mat; beams: into beamgroups; points: into pmgroups */
+  PetscInt    *elem_ptr; /* [nelems+1] offsets in nodes; coords at 3*ptr, elem_dep at ptr */
   PetscReal   *elem_coords;
-  PetscInt    *elem_eq;
+  PetscInt    *elem_dep;  /* per element node: RBE2 spider it depends on, -1 */
+  PetscInt    *elem_kptr; /* [nelems+1] offsets of the kernel DOF equations (per node 3 or 6) */
+  PetscInt    *elem_keq;  /* kernel DOF equations (CMS_EQ_DEPENDENT for dependent nodes) */
+  PetscInt    *elem_gptr; /* [nelems+1] offsets of the assembled ("generalized") DOF equations */
+  PetscInt    *elem_geq;  /* kernel DOFs of independent nodes, then 6 per spider touched */
   /* assembled operators on the free DOFs */
   Mat K, M;
-  PetscReal mass_total; /* sum of rho*volume over elements */
+  PetscReal mass_total;  /* sum of the element masses (solids, beams) and point masses */
+  PetscReal mass_points; /* of which point masses */
 };
 
 PetscErrorCode CmsModelCreate(MPI_Comm comm, CmsModel *model);
@@ -123,12 +175,16 @@ PetscErrorCode CmsModelWriteMatrices(CmsModel model, const char dir[]);
 PetscErrorCode CmsModelDestroy(CmsModel *model);
 
 /* Internal steps of CmsModelSetUp (src/mesh/partition.c, src/model/dofmap.c). */
-PetscErrorCode CmsMeshPartition(const CmsMesh *mesh, PetscMPIInt nparts, PetscMPIInt *epart, PetscMPIInt *npart);
+PetscErrorCode CmsMeshPartition(PetscInt ne, const PetscInt eptr[], const PetscInt eind[], PetscInt nn, PetscMPIInt nparts, PetscMPIInt *epart, PetscMPIInt *npart);
+PetscErrorCode CmsModelAttachmentsSetFromOptions(CmsModel model);
+/* The element transformation of an element touching RBE2 spiders: T (nk x ng, row-major) maps the
+   assembled DOFs to the kernel DOFs (u_d = u_s + theta_s x (x_d - x_s), theta_d = theta_s). */
+PetscErrorCode CmsModelElementTransform(CmsModel model, PetscInt e, PetscInt nk, PetscInt ng, PetscReal T[]);
+PetscInt       CmsElemKernelComp(CmsElemType type, PetscInt node_ncomp);
 PetscErrorCode CmsModelParseSupports(CmsModel model, PetscInt n, char *specs[]);
 PetscErrorCode CmsMaterialsSetFromOptions(CmsModel model);
 PetscErrorCode CmsMaterialsCheckUsed(CmsModel model, const PetscInt used[]);
 PetscErrorCode CmsDofMapCheckGroups(CmsModel model);
-PetscErrorCode CmsDofMapNodeFlags(CmsModel model, const CmsMesh *mesh, PetscInt fixmask[], PetscBool iface[]);
 
 /* ---------------------------------------------------------------------------------------
    Shared factorization: the one MUMPS Cholesky factorization of an SPD matrix, used for

@@ -1042,7 +1042,7 @@ int main(int argc, char **argv)
   PetscCall(TestQuadrature());
   PetscCall(TestGmshTypes());
   PetscCall(PetscPrintf(PETSC_COMM_SELF, "element checks (ratios relative to lambda_max / exact values):\n"));
-  for (PetscInt t = 0; t < CMS_ELEM_NTYPES; t++) {
+  for (PetscInt t = 0; t <= CMS_ELEM_WEDGE6; t++) {
     PetscCall(TestShapes((CmsElemType)t));
     PetscCall(TestElementType((CmsElemType)t));
   }
@@ -1051,9 +1051,9 @@ int main(int argc, char **argv)
   PetscCall(PetscPrintf(PETSC_COMM_SELF, "gmsh meshes (%s):\n", dir));
   PetscCall(TestGmsh(dir));
   PetscCall(PetscPrintf(PETSC_COMM_SELF, "summary per type: max zero-mode ratio, min 7th-eigenvalue ratio, max rigid residual, max exact patch error, max inertia error, max entry error vs textbook (affine)\n"));
-  for (PetscInt t = 0; t < CMS_ELEM_NTYPES; t++) PetscCall(PetscPrintf(PETSC_COMM_SELF, "  %-6s %.1e %.1e %.1e %.1e %.1e %.1e\n", CmsElemTypeNames[t], (double)stats[t].zero_ratio, (double)stats[t].gap_ratio, (double)stats[t].rigid_res, (double)stats[t].patch_err, (double)stats[t].mass_err, (double)stats[t].entry_err));
+  for (PetscInt t = 0; t <= CMS_ELEM_WEDGE6; t++) PetscCall(PetscPrintf(PETSC_COMM_SELF, "  %-6s %.1e %.1e %.1e %.1e %.1e %.1e\n", CmsElemTypeNames[t], (double)stats[t].zero_ratio, (double)stats[t].gap_ratio, (double)stats[t].rigid_res, (double)stats[t].patch_err, (double)stats[t].mass_err, (double)stats[t].entry_err));
   PetscCall(PetscPrintf(PETSC_COMM_SELF, "timing:\n"));
-  for (PetscInt t = 0; t < CMS_ELEM_NTYPES; t++) PetscCall(Timing((CmsElemType)t));
+  for (PetscInt t = 0; t <= CMS_ELEM_WEDGE6; t++) PetscCall(Timing((CmsElemType)t));
   PetscCall(PetscPrintf(PETSC_COMM_SELF, "%s: %d failure(s)\n", nfail ? "FAILED" : "PASSED", nfail));
   PetscCall(PetscFinalize());
   return nfail ? 1 : 0;

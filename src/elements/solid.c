@@ -8,7 +8,7 @@
 #include "cms_element.h"
 #include "cms_quadrature.h"
 
-const char *const CmsElemTypeNames[] = {"tet4", "tet10", "hex8", "hex20", "wedge6", "CmsElemType", "CMS_ELEM_", NULL};
+const char *const CmsElemTypeNames[] = {"tet4", "tet10", "hex8", "hex20", "wedge6", "beam2", "point", "CmsElemType", "CMS_ELEM_", NULL};
 
 /* Largest Gmsh element type number (MSH_MAX_NUM in Gmsh's GmshDefines.h) */
 #define GMSH_MAX_TYPE 140
@@ -19,7 +19,7 @@ static const PetscReal detj_rtol = 1e-12;
 #define NEN CMS_ELEM_MAX_NODES
 #define NQ  CMS_QUAD_MAX_POINTS
 
-static const PetscInt elem_num_nodes[CMS_ELEM_NTYPES] = {4, 10, 8, 20, 6};
+static const PetscInt elem_num_nodes[CMS_ELEM_NTYPES] = {4, 10, 8, 20, 6, 2, 1};
 
 /* Reference node coordinates, Gmsh order (Gmsh reference manual, "Node ordering") */
 static const PetscReal ref_tet10[10][3] = {
@@ -290,7 +290,7 @@ static PetscErrorCode ElemTablesSetUp(void)
 {
   PetscFunctionBeginUser;
   if (elem_tables_ready) PetscFunctionReturn(PETSC_SUCCESS);
-  for (PetscInt t = 0; t < CMS_ELEM_NTYPES; t++) {
+  for (PetscInt t = 0; t <= CMS_ELEM_WEDGE6; t++) { /* the solid types */
     ElemTable  *tab = &elem_tables[t];
     CmsQuadRule qk, qm;
     PetscBool   shared = PETSC_TRUE;
@@ -381,7 +381,7 @@ PetscErrorCode CmsElemSolidMatrices(CmsElemType type, const PetscReal x[], const
   PetscReal        G[NEN][NQ][3], Gw[NEN][NQ][3]; /* physical gradients dN_a/dx_k at point q; Gw = w det J G */
 
   PetscFunctionBeginUser;
-  PetscCheck(type >= 0 && type < CMS_ELEM_NTYPES, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "invalid element type %d", (int)type);
+  PetscCheck(type >= 0 && type <= CMS_ELEM_WEDGE6, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "invalid element type %d", (int)type);
   PetscCheck(mat->E > 0.0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "Young's modulus E = %g must be positive", (double)mat->E);
   PetscCheck(mat->nu > -1.0 && mat->nu < 0.5, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "Poisson ratio nu = %g must lie in (-1, 0.5)", (double)mat->nu);
   PetscCheck(mat->rho >= 0.0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "density rho = %g must be non-negative", (double)mat->rho);

@@ -88,6 +88,8 @@ typedef struct {
   PetscInt  dim, tag;
   PetscInt  start, count;
   PetscBool solid;
+  PetscInt  type;   /* Gmsh element type (0 for a $Nodes block of a point entity) */
+  PetscInt  estart; /* non-solid element blocks: first element in low_ids */
   size_t    pos;
 } GmshBlock;
 
@@ -120,8 +122,11 @@ typedef struct {
   CmsElemType *s_type;
   PetscInt    *s_id, *s_ptr, *s_nodes;
 
-  PetscInt   nlow, low_cap, nblocks, blocks_cap;
-  PetscInt  *low_nodes;
+  PetscInt   nlow, low_cap, nblocks, blocks_cap, nlowel, lowel_cap;
+  PetscInt  *low_nodes, *low_ids;
+  /* beam groups requested by the caller: line2 elements of these groups are kept */
+  PetscInt    nbeam;
+  const char *const *beam_names;
   GmshBlock *blocks;
 
   /* mesh assembly: raw -> kept node index (-1 dropped), sorted group keys, group node lists
@@ -535,7 +540,7 @@ static PetscErrorCode GmshGrowSolid(GmshReader *rd, PetscInt64 need)
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode GmshAddBlock(GmshReader *rd, PetscInt dim, PetscInt tag, PetscInt start, PetscInt count, PetscBool solid, size_t pos)
+static PetscErrorCode GmshAddBlock(GmshReader *rd, PetscInt dim, PetscInt tag, PetscInt start, PetscInt count, PetscBool solid, PetscInt type, size_t pos)
 {
   PetscFunctionBeginUser;
   PetscCall(GmshGrow(sizeof(GmshBlock), (PetscInt64)rd->nblocks + 1, &rd->blocks_cap, (void **)&rd->blocks));
@@ -544,6 +549,8 @@ static PetscErrorCode GmshAddBlock(GmshReader *rd, PetscInt dim, PetscInt tag, P
   rd->blocks[rd->nblocks].start = start;
   rd->blocks[rd->nblocks].count = count;
   rd->blocks[rd->nblocks].solid = solid;
+  rd->blocks[rd->nblocks].type  = type;
+  rd->blocks[rd->nblocks].estart = rd->nlowel;
   rd->blocks[rd->nblocks].pos   = pos;
   rd->nblocks++;
   PetscFunctionReturn(0);
@@ -651,7 +658,7 @@ static PetscErrorCode GmshReadNodes(GmshReader *rd)
     if (dim == 0 && nblock > 0) {
       PetscCall(GmshGrow(sizeof(PetscInt), (PetscInt64)rd->nlow + nblock, &rd->low_cap, (void **)&rd->low_nodes));
       for (PetscInt64 i = 0; i < nblock; i++) rd->low_nodes[rd->nlow + i] = first + (PetscInt)i;
-      PetscCall(GmshAddBlock(rd, 0, etag, rd->nlow, (PetscInt)nblock, PETSC_FALSE, block_pos));
+      PetscCall(GmshAddBlock(rd, 0, etag, rd->nlow, (PetscInt)nblock, PETSC_FALSE, 0, block_pos));
       rd->nlow += (PetscInt)nblock;
     }
   }
@@ -715,10 +722,11 @@ static PetscErrorCode GmshReadElements(GmshReader *rd)
       PetscCall(GmshGrowSolid(rd, (PetscInt64)rd->nsolid + nblock));
       PetscCall(GmshGrow(sizeof(PetscInt), (PetscInt64)rd->nsnodes + nblock * info->nnodes, &rd->snodes_cap, (void **)&rd->s_nodes));
       if (!rd->nsolid) rd->s_ptr[0] = 0;
-      PetscCall(GmshAddBlock(rd, dim, etag, rd->nsolid, (PetscInt)nblock, PETSC_TRUE, block_pos));
+      PetscCall(GmshAddBlock(rd, dim, etag, rd->nsolid, (PetscInt)nblock, PETSC_TRUE, type, block_pos));
     } else {
       PetscCall(GmshGrow(sizeof(PetscInt), (PetscInt64)rd->nlow + nblock * info->nnodes, &rd->low_cap, (void **)&rd->low_nodes));
-      PetscCall(GmshAddBlock(rd, dim, etag, rd->nlow, (PetscInt)(nblock * info->nnodes), PETSC_FALSE, block_pos));
+      PetscCall(GmshGrow(sizeof(PetscInt), (PetscInt64)rd->nlowel + nblock, &rd->lowel_cap, (void **)&rd->low_ids));
+      PetscCall(GmshAddBlock(rd, dim, etag, rd->nlow, (PetscInt)(nblock * info->nnodes), PETSC_FALSE, type, block_pos));
     }
     for (PetscInt64 e = 0; e < nblock; e++) {
       PetscCall(GmshReadSize(rd, "element tag", 1, PETSC_MAX_INT, &val));
@@ -726,7 +734,10 @@ static PetscErrorCode GmshReadElements(GmshReader *rd)
         rd->s_type[rd->nsolid] = ctype;
         rd->s_id[rd->nsolid]   = (PetscInt)val;
         dst                    = rd->s_nodes + rd->nsnodes;
-      } else dst = rd->low_nodes + rd->nlow;
+      } else {
+        rd->low_ids[rd->nlowel++] = (PetscInt)val;
+        dst                       = rd->low_nodes + rd->nlow;
+      }
       for (PetscInt k = 0; k < info->nnodes; k++) {
         PetscInt idx;
 
@@ -814,7 +825,6 @@ static PetscErrorCode GmshBuildMesh(GmshReader *rd, CmsMesh *mesh)
   rd->pos = rd->len;
   GmshCheck(rd, rd->have_nodes, PETSC_ERR_FILE_UNEXPECTED, "no $Nodes section");
   GmshCheck(rd, rd->have_elements, PETSC_ERR_FILE_UNEXPECTED, "no $Elements section");
-  GmshCheck(rd, rd->nsolid > 0, PETSC_ERR_USER_INPUT, "no solid (3D) elements in the mesh");
   if (rd->nnames) qsort(rd->names, (size_t)rd->nnames, sizeof(GmshName), GmshCompareName);
   for (PetscInt i = 1; i < rd->nnames; i++) {
     rd->pos = PetscMax(rd->names[i].pos, rd->names[i - 1].pos);
@@ -825,33 +835,6 @@ static PetscErrorCode GmshBuildMesh(GmshReader *rd, CmsMesh *mesh)
     rd->pos = PetscMax(rd->ents[e].pos, rd->ents[e - 1].pos);
     GmshCheck(rd, rd->ents[e].key != rd->ents[e - 1].key, PETSC_ERR_FILE_UNEXPECTED, "duplicate entity (dimension %d, tag %d) in $Entities", (int)(rd->ents[e].key >> 33), (int)((rd->ents[e].key & ((1LL << 33) - 1)) - 2147483648LL));
   }
-
-  /* Keep the nodes of solid elements, in file order: mark them (0), then number them */
-  PetscCall(PetscMalloc1(rd->nraw, &rd->new_index));
-  for (PetscInt i = 0; i < rd->nraw; i++) rd->new_index[i] = -1;
-  for (PetscInt i = 0; i < rd->nsnodes; i++) rd->new_index[rd->s_nodes[i]] = 0;
-  mesh->nnodes = 0;
-  for (PetscInt i = 0; i < rd->nraw; i++)
-    if (!rd->new_index[i]) rd->new_index[i] = mesh->nnodes++;
-  PetscCall(PetscMalloc1(mesh->nnodes, &mesh->node_ids));
-  PetscCall(PetscMalloc1(3 * mesh->nnodes, &mesh->coords));
-  for (PetscInt i = 0; i < rd->nraw; i++) {
-    PetscInt j = rd->new_index[i];
-    if (j < 0) continue;
-    mesh->node_ids[j] = rd->raw_tag[i];
-    for (PetscInt k = 0; k < 3; k++) mesh->coords[3 * j + k] = rd->raw_xyz[3 * i + k];
-  }
-  mesh->nelems = rd->nsolid;
-  PetscCall(PetscMalloc1(rd->nsolid, &mesh->elem_type));
-  PetscCall(PetscMalloc1(rd->nsolid + 1, &mesh->elem_ptr));
-  PetscCall(PetscMalloc1(rd->nsnodes, &mesh->elem_nodes));
-  PetscCall(PetscMalloc1(rd->nsolid, &mesh->elem_ids));
-  PetscCall(PetscMalloc1(rd->nsolid, &mesh->elem_group));
-  PetscCall(PetscArraycpy(mesh->elem_type, rd->s_type, rd->nsolid));
-  PetscCall(PetscArraycpy(mesh->elem_ptr, rd->s_ptr, rd->nsolid + 1));
-  PetscCall(PetscArraycpy(mesh->elem_ids, rd->s_id, rd->nsolid));
-  for (PetscInt i = 0; i < rd->nsnodes; i++) mesh->elem_nodes[i] = rd->new_index[rd->s_nodes[i]];
-  for (PetscInt i = 0; i < rd->nsolid; i++) mesh->elem_group[i] = -1;
 
   /* Groups: every (dim, physical tag) named in $PhysicalNames or used by an entity, sorted by
      dimension then tag */
@@ -877,6 +860,80 @@ static PetscErrorCode GmshBuildMesh(GmshReader *rd, CmsMesh *mesh)
     if (n >= 0) PetscCall(PetscStrncpy(grp->name, rd->names[n].name, sizeof(grp->name)));
     else snprintf(grp->name, sizeof(grp->name), "%" PetscInt_FMT, grp->tag);
   }
+
+  /* Beam elements: the line2 elements of the curve entities in a requested beam group (the
+     first such group of the entity); their nodes are kept with the solid ones */
+  mesh->nlines = 0;
+  for (PetscInt pass = 0; pass < 2 && rd->nbeam; pass++) {
+    for (PetscInt b = 0; b < rd->nblocks; b++) {
+      const GmshBlock  *blk = &rd->blocks[b];
+      const GmshEntity *ent;
+      PetscInt          g = -1, nel;
+
+      if (blk->solid || blk->dim != 1) continue;
+      PetscCall(GmshBlockEntity(rd, blk, &ent));
+      if (!ent) continue;
+      for (PetscInt k = 0; k < ent->n && g < 0; k++) {
+        PetscInt gg = GmshFindKey(rd->keys, ngroups, sizeof(PetscInt64), GmshKey(1, rd->phys[ent->off + k]));
+        for (PetscInt q = 0; q < rd->nbeam && gg >= 0; q++)
+          if (!strcmp(rd->beam_names[q], mesh->groups[gg].name)) g = gg;
+      }
+      if (g < 0) continue;
+      rd->pos = blk->pos;
+      GmshCheck(rd, blk->type == 1, PETSC_ERR_USER_INPUT, "beam group \"%s\": element type %" PetscInt_FMT " (%s) is not a 2-node line; beams need line2 elements (Mesh.ElementOrder = 1 on the curves)", mesh->groups[g].name, blk->type, gmsh_types[blk->type].name);
+      nel = blk->count / 2;
+      if (pass) {
+        for (PetscInt e = 0; e < nel; e++) {
+          PetscInt k = mesh->nlines + e;
+          mesh->line_nodes[2 * k]     = rd->low_nodes[blk->start + 2 * e];
+          mesh->line_nodes[2 * k + 1] = rd->low_nodes[blk->start + 2 * e + 1];
+          mesh->line_group[k]         = g;
+          mesh->line_ids[k]           = rd->low_ids[blk->estart + e];
+        }
+      }
+      mesh->nlines += nel;
+    }
+    if (!pass) {
+      PetscCall(PetscMalloc1(2 * mesh->nlines, &mesh->line_nodes));
+      PetscCall(PetscMalloc1(mesh->nlines, &mesh->line_group));
+      PetscCall(PetscMalloc1(mesh->nlines, &mesh->line_ids));
+      mesh->nlines = 0;
+    }
+  }
+  rd->pos = rd->len;
+  GmshCheck(rd, rd->nsolid > 0 || mesh->nlines > 0, PETSC_ERR_USER_INPUT, "no solid (3D) elements and no beam elements in the mesh");
+
+  /* Keep the nodes of solid elements, in file order: mark them (0), then number them */
+  PetscCall(PetscMalloc1(rd->nraw, &rd->new_index));
+  for (PetscInt i = 0; i < rd->nraw; i++) rd->new_index[i] = -1;
+  for (PetscInt i = 0; i < rd->nsnodes; i++) rd->new_index[rd->s_nodes[i]] = 0;
+  for (PetscInt i = 0; i < 2 * mesh->nlines; i++) rd->new_index[mesh->line_nodes[i]] = 0;
+  mesh->nnodes = 0;
+  for (PetscInt i = 0; i < rd->nraw; i++)
+    if (!rd->new_index[i]) rd->new_index[i] = mesh->nnodes++;
+  PetscCall(PetscMalloc1(mesh->nnodes, &mesh->node_ids));
+  PetscCall(PetscMalloc1(3 * mesh->nnodes, &mesh->coords));
+  for (PetscInt i = 0; i < rd->nraw; i++) {
+    PetscInt j = rd->new_index[i];
+    if (j < 0) continue;
+    mesh->node_ids[j] = rd->raw_tag[i];
+    for (PetscInt k = 0; k < 3; k++) mesh->coords[3 * j + k] = rd->raw_xyz[3 * i + k];
+  }
+  mesh->nelems = rd->nsolid;
+  PetscCall(PetscMalloc1(rd->nsolid, &mesh->elem_type));
+  PetscCall(PetscMalloc1(rd->nsolid + 1, &mesh->elem_ptr));
+  PetscCall(PetscMalloc1(rd->nsnodes, &mesh->elem_nodes));
+  PetscCall(PetscMalloc1(rd->nsolid, &mesh->elem_ids));
+  PetscCall(PetscMalloc1(rd->nsolid, &mesh->elem_group));
+  mesh->elem_ptr[0] = 0;
+  if (rd->nsolid) {
+    PetscCall(PetscArraycpy(mesh->elem_type, rd->s_type, rd->nsolid));
+    PetscCall(PetscArraycpy(mesh->elem_ptr, rd->s_ptr, rd->nsolid + 1));
+    PetscCall(PetscArraycpy(mesh->elem_ids, rd->s_id, rd->nsolid));
+  }
+  for (PetscInt i = 0; i < rd->nsnodes; i++) mesh->elem_nodes[i] = rd->new_index[rd->s_nodes[i]];
+  for (PetscInt i = 0; i < rd->nsolid; i++) mesh->elem_group[i] = -1;
+  for (PetscInt i = 0; i < 2 * mesh->nlines; i++) mesh->line_nodes[i] = rd->new_index[mesh->line_nodes[i]];
 
   /* Group node lists: count (pass 0), fill with raw indices (pass 1) into one array with
      offsets goff, then sort unique per group and map to the kept nodes */
@@ -961,6 +1018,7 @@ static PetscErrorCode GmshReaderDestroy(GmshReader *rd)
   PetscCall(PetscFree(rd->s_ptr));
   PetscCall(PetscFree(rd->s_nodes));
   PetscCall(PetscFree(rd->low_nodes));
+  PetscCall(PetscFree(rd->low_ids));
   PetscCall(PetscFree(rd->blocks));
   PetscCall(PetscFree(rd->new_index));
   PetscCall(PetscFree(rd->keys));
@@ -1039,6 +1097,13 @@ static PetscErrorCode GmshParse(GmshReader *rd, CmsMesh *mesh)
 
 PetscErrorCode CmsMeshLoadGmsh(const char path[], CmsMesh *mesh)
 {
+  PetscFunctionBeginUser;
+  PetscCall(CmsMeshLoadGmshBeams(path, 0, NULL, mesh));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsMeshLoadGmshBeams(const char path[], PetscInt nbeam, const char *const beam_groups[], CmsMesh *mesh)
+{
   GmshReader     rd;
   PetscErrorCode ierr;
 
@@ -1046,7 +1111,9 @@ PetscErrorCode CmsMeshLoadGmsh(const char path[], CmsMesh *mesh)
   PetscCheck(path && mesh, PETSC_COMM_SELF, PETSC_ERR_ARG_NULL, "CmsMeshLoadGmsh: NULL argument");
   PetscCall(PetscMemzero(mesh, sizeof(*mesh)));
   PetscCall(PetscMemzero(&rd, sizeof(rd)));
-  rd.path = path;
+  rd.path       = path;
+  rd.nbeam      = nbeam;
+  rd.beam_names = beam_groups;
   /* parse, then release the reader's memory on success and failure alike; on failure the
      mesh is left empty (and safe to destroy) */
   ierr = GmshParse(&rd, mesh);
@@ -1070,6 +1137,9 @@ PetscErrorCode CmsMeshDestroy(CmsMesh *mesh)
   PetscCall(PetscFree(mesh->elem_group));
   for (PetscInt g = 0; g < mesh->ngroups && mesh->groups; g++) PetscCall(PetscFree(mesh->groups[g].nodes));
   PetscCall(PetscFree(mesh->groups));
+  PetscCall(PetscFree(mesh->line_nodes));
+  PetscCall(PetscFree(mesh->line_group));
+  PetscCall(PetscFree(mesh->line_ids));
   PetscCall(PetscMemzero(mesh, sizeof(*mesh)));
   PetscFunctionReturn(0);
 }

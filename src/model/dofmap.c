@@ -48,41 +48,33 @@ PetscErrorCode CmsDofMapCheckGroups(CmsModel model)
     PetscCall(PetscStrlcat(list, g ? ", " : "", sizeof(list)));
     PetscCall(PetscStrlcat(list, model->group_name[g], sizeof(list)));
   }
-  for (PetscInt i = 0; i < model->nsupports + model->ninterfaces; i++) {
-    const char *name = i < model->nsupports ? model->supports[i].group : model->interfaces[i - model->nsupports];
-    PetscBool   found = PETSC_FALSE;
-    for (PetscInt g = 0; g < model->ngroups && !found; g++) PetscCall(PetscStrcmp(name, model->group_name[g], &found));
-    PetscCheck(found, model->comm, PETSC_ERR_USER_INPUT, "%s group \"%s\" is not a physical group of mesh %s (groups: %s)", i < model->nsupports ? "-fix" : "-interface", name, model->mesh_path, list[0] ? list : "none");
-  }
-  PetscFunctionReturn(0);
-}
-
-/* On the mesh rank: fixed-component masks and interface flags per node (old numbering). */
-PetscErrorCode CmsDofMapNodeFlags(CmsModel model, const CmsMesh *mesh, PetscInt fixmask[], PetscBool iface[])
-{
-  PetscInt g;
-
-  PetscFunctionBeginUser;
-  for (PetscInt n = 0; n < mesh->nnodes; n++) {
-    fixmask[n] = 0;
-    iface[n]   = PETSC_FALSE;
-  }
-  for (PetscInt i = 0; i < model->nsupports; i++) {
-    PetscCall(CmsMeshFindGroup(mesh, model->supports[i].group, &g));
-    PetscCheck(mesh->groups[g].nnodes > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "-fix group \"%s\" has no node on a solid element", model->supports[i].group);
-    for (PetscInt k = 0; k < mesh->groups[g].nnodes; k++) fixmask[mesh->groups[g].nodes[k]] |= model->supports[i].mask & ((1 << model->ncomp) - 1);
-  }
-  for (PetscInt i = 0; i < model->ninterfaces; i++) {
-    PetscInt nfixed = 0;
-
-    PetscCall(CmsMeshFindGroup(mesh, model->interfaces[i], &g));
-    PetscCheck(mesh->groups[g].nnodes > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "-interface group \"%s\" has no node on a solid element", model->interfaces[i]);
-    for (PetscInt k = 0; k < mesh->groups[g].nnodes; k++) {
-      PetscInt n = mesh->groups[g].nodes[k];
-      iface[n]   = PETSC_TRUE;
-      if (fixmask[n]) nfixed++;
+  {
+    PetscInt    nlist = model->nsupports + model->ninterfaces + model->nspiders + model->nbeamgroups + model->npmgroups;
+    for (PetscInt i = 0; i < nlist; i++) {
+      const char *name, *what;
+      PetscInt    k = i;
+      PetscBool   found = PETSC_FALSE;
+      if (k < model->nsupports) {
+        name = model->supports[k].group;
+        what = "-fix";
+      } else if ((k -= model->nsupports) < model->ninterfaces) {
+        name = model->interfaces[k];
+        what = "-interface";
+      } else if ((k -= model->ninterfaces) < model->nspiders) {
+        name = model->spiders[k].group;
+        what = "-spider";
+      } else if ((k -= model->nspiders) < model->nbeamgroups) {
+        name = model->beamgroups[k].group;
+        what = "-beams";
+      } else {
+        k -= model->nbeamgroups;
+        name = model->pmgroups[k].group;
+        what = "-pointmass";
+      }
+      for (PetscInt g = 0; g < model->ngroups && !found; g++) PetscCall(PetscStrcmp(name, model->group_name[g], &found));
+      PetscCheck(found, model->comm, PETSC_ERR_USER_INPUT, "%s group \"%s\" is not a physical group of mesh %s (groups: %s)", what, name, model->mesh_path, list[0] ? list : "none");
     }
-    PetscCheck(!nfixed, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "-interface group \"%s\" has %" PetscInt_FMT " nodes with DOFs fixed by -fix: a DOF cannot be both fixed and a boundary DOF", model->interfaces[i], nfixed);
   }
   PetscFunctionReturn(0);
 }
+

@@ -48,7 +48,7 @@ PetscErrorCode CmsMaterialsSetFromOptions(CmsModel model)
       continue;
     }
     PetscCall(PetscSNPrintf(model->mat_name[g], CMS_NAME_LEN, "volume group \"%s\"", model->group_name[g]));
-    if (model->group_dim[g] != 3) continue;
+    if (model->group_dim[g] != 3 && model->group_dim[g] != 1) continue;
     {
       char        oname[CMS_NAME_LEN], opt[CMS_NAME_LEN + 32];
       const char *field[3] = {"E", "nu", "rho"};

@@ -7,9 +7,8 @@ PetscErrorCode CmsModelCreate(MPI_Comm comm, CmsModel *model)
 
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&m));
-  m->comm  = comm;
-  m->ncomp = 3;
-  *model   = m;
+  m->comm = comm;
+  *model  = m;
   PetscFunctionReturn(0);
 }
 
@@ -39,6 +38,7 @@ PetscErrorCode CmsModelSetFromOptions(CmsModel model)
     }
   }
   PetscOptionsEnd();
+  PetscCall(CmsModelAttachmentsSetFromOptions(model));
   PetscFunctionReturn(0);
 }
 
@@ -55,86 +55,287 @@ static PetscErrorCode RootStatus(MPI_Comm comm, PetscErrorCode ierr, const char 
 
 /* Packets sent to each rank, built on the mesh rank. */
 typedef struct {
-  PetscMPIInt *nint, *nreal;   /* per rank: node ints/reals */
-  PetscMPIInt *eint, *ereal;   /* per rank: element ints/reals */
-  PetscInt    *node_buf_i;     /* nodes in new order: id, interface, eq[ncomp] */
-  PetscReal   *node_buf_r;     /* coords */
-  PetscInt    *elem_buf_i;     /* per element: type, mat, id, nen, eq[ncomp*nen] */
-  PetscReal   *elem_buf_r;     /* coords[3*nen] */
-  PetscInt     globals[8];     /* nnodes, neq, nfixed, nboundary, nelems, ... */
+  PetscMPIInt *nint, *nreal; /* per rank: node ints/reals */
+  PetscMPIInt *eint, *ereal; /* per rank: element ints/reals */
+  PetscInt    *node_buf_i;   /* nodes in new order: id, ncomp, interface, spider, attach, eq[6] */
+  PetscReal   *node_buf_r;   /* coords */
+  PetscInt    *elem_buf_i;   /* per element: type, prop, id, nen, kc, dep[nen], eq[kc*nen] */
+  PetscReal   *elem_buf_r;   /* coords[3*nen] */
+  PetscInt     globals[8];   /* nnodes, neq, nfixed, nboundary, nelems, nbeams, npoints */
   PetscInt    *node_count, *eq_count;
   PetscInt     type_count[CMS_ELEM_NTYPES];
+  PetscReal    point_mass;   /* total of the point masses */
 } RootPackets;
+
+#define NODE_INTS (5 + CMS_MAX_COMP)
+
+/* Group indices of the mesh by name, with a clear error for a missing one. */
+static PetscErrorCode FindGroup(CmsModel model, const CmsMesh *mesh, const char name[], const char what[], PetscInt *g)
+{
+  PetscFunctionBeginUser;
+  PetscCall(CmsMeshFindGroup(mesh, name, g));
+  PetscCheck(*g >= 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "%s group \"%s\" is not a physical group of mesh %s", what, name, model->mesh_path);
+  PetscFunctionReturn(0);
+}
 
 static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, PetscMPIInt size, RootPackets *P, CmsTimer *timer)
 {
   PetscMPIInt *epart, *npart;
-  PetscInt    *fixmask, *newidx, *order, *node_eq, *mat_used, *count, *eoff;
+  PetscInt     nn0 = mesh->nnodes, nsp = model->nspiders, nn = nn0, ne, neq = 0, nfixed = 0, nbound = 0, npoints = 0, max_id = 0;
+  PetscInt    *fixmask, *newidx, *order, *node_eq, *ncomp, *dep, *attach, *count, *eptr, *eind, *sp_node, *pm_of;
   PetscBool   *iface;
-  PetscInt     nn = mesh->nnodes, ne = mesh->nelems, nc = model->ncomp, neq = 0, nfixed = 0, nbound = 0;
+  PetscReal   *xyz;
+  PetscInt    *ids;
 
   PetscFunctionBeginUser;
-  /* materials used by elements */
-  PetscCall(PetscCalloc1(model->nmat, &mat_used));
-  for (PetscInt e = 0; e < ne; e++) mat_used[mesh->elem_group[e] >= 0 ? mesh->elem_group[e] : model->nmat - 1]++;
-  PetscCall(CmsMaterialsCheckUsed(model, mat_used));
-  PetscCall(PetscFree(mat_used));
+  /* materials of the solids and of the beam groups */
+  {
+    PetscInt *mat_used;
+    PetscCall(PetscCalloc1(model->nmat, &mat_used));
+    for (PetscInt e = 0; e < mesh->nelems; e++) mat_used[mesh->elem_group[e] >= 0 ? mesh->elem_group[e] : model->nmat - 1]++;
+    for (PetscInt e = 0; e < mesh->nlines; e++) mat_used[mesh->line_group[e]]++;
+    PetscCall(CmsMaterialsCheckUsed(model, mat_used));
+    PetscCall(PetscFree(mat_used));
+  }
+  for (PetscInt b = 0; b < model->nbeamgroups; b++) {
+    PetscInt g, nl = 0;
+    PetscCall(FindGroup(model, mesh, model->beamgroups[b].group, "-beams", &g));
+    for (PetscInt e = 0; e < mesh->nlines; e++)
+      if (mesh->line_group[e] == g) nl++;
+    PetscCheck(nl > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "-beams group \"%s\" has no 2-node line elements", model->beamgroups[b].group);
+  }
 
+  /* nodes: the mesh's, then one new node per spider without -spider_<group>_node */
+  for (PetscInt n = 0; n < nn0; n++) max_id = PetscMax(max_id, mesh->node_ids[n]);
+  PetscCall(PetscMalloc1(PetscMax(nsp, 1), &sp_node));
+  for (PetscInt s = 0; s < nsp; s++) {
+    if (model->spiders[s].mesh_node >= 0) {
+      sp_node[s] = -1;
+      for (PetscInt n = 0; n < nn0; n++)
+        if (mesh->node_ids[n] == model->spiders[s].mesh_node) sp_node[s] = n;
+      PetscCheck(sp_node[s] >= 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "spider \"%s\": -spider_%s_node %" PetscInt_FMT " is not a node of the model", model->spiders[s].group, model->spiders[s].group, model->spiders[s].mesh_node);
+    } else sp_node[s] = nn++;
+  }
+  PetscCall(PetscMalloc7(nn, &ids, 3 * nn, &xyz, nn, &ncomp, nn, &dep, nn, &attach, nn, &fixmask, nn, &iface));
+  PetscCall(PetscMalloc1(nn, &pm_of));
+  for (PetscInt n = 0; n < nn; n++) {
+    ncomp[n]  = 3;
+    dep[n]    = -1;
+    attach[n] = -1;
+    pm_of[n]  = -1;
+    if (n < nn0) {
+      ids[n] = mesh->node_ids[n];
+      for (PetscInt d = 0; d < 3; d++) xyz[3 * n + d] = mesh->coords[3 * n + d];
+    }
+  }
+  for (PetscInt e = 0; e < 2 * mesh->nlines; e++) ncomp[mesh->line_nodes[e]] = 6;
+  /* spiders: dependents, position, independent node */
+  for (PetscInt s = 0; s < nsp; s++) {
+    CmsSpider      *sp = &model->spiders[s];
+    PetscInt        g;
+    const CmsGroup *grp;
+    PetscReal       c[3] = {0, 0, 0};
+
+    PetscCall(FindGroup(model, mesh, sp->group, "-spider", &g));
+    grp = &mesh->groups[g];
+    PetscCheck(grp->nnodes > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "spider group \"%s\" has no node of the model", sp->group);
+    for (PetscInt k = 0; k < grp->nnodes; k++) {
+      PetscInt n = grp->nodes[k];
+      PetscCheck(dep[n] < 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "spiders \"%s\" and \"%s\" overlap: node %" PetscInt_FMT " is in both groups", model->spiders[dep[n]].group, sp->group, mesh->node_ids[n]);
+      PetscCheck(n != sp_node[s], PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "spider \"%s\": its independent node %" PetscInt_FMT " is in its own group", sp->group, mesh->node_ids[n]);
+      dep[n] = s;
+      for (PetscInt d = 0; d < 3; d++) c[d] += mesh->coords[3 * n + d] / grp->nnodes;
+    }
+    sp->ndep = grp->nnodes;
+    if (sp_node[s] >= nn0) {
+      if (!sp->has_point)
+        for (PetscInt d = 0; d < 3; d++) sp->x[d] = c[d];
+      ids[sp_node[s]] = max_id + 1 + s;
+      for (PetscInt d = 0; d < 3; d++) xyz[3 * sp_node[s] + d] = sp->x[d];
+    } else
+      for (PetscInt d = 0; d < 3; d++) sp->x[d] = mesh->coords[3 * sp_node[s] + d];
+    sp->node_id             = ids[sp_node[s]];
+    ncomp[sp_node[s]]       = 6;
+    attach[sp_node[s]]      = s;
+  }
+  for (PetscInt s = 0; s < nsp; s++) PetscCheck(dep[sp_node[s]] < 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "spider \"%s\": its independent node depends on spider \"%s\" (chained spiders are not supported)", model->spiders[s].group, model->spiders[dep[sp_node[s]]].group);
+  /* point masses */
+  for (PetscInt q = 0; q < model->npmgroups; q++) {
+    PetscInt  g, s = -1;
+    PetscBool inertia = PETSC_FALSE;
+    PetscCall(FindGroup(model, mesh, model->pmgroups[q].group, "-pointmass", &g));
+    for (PetscInt k = 0; k < 9; k++) inertia = (PetscBool)(inertia || model->pmgroups[q].inertia[k] != 0);
+    for (PetscInt t = 0; t < nsp; t++) {
+      PetscBool same;
+      PetscCall(PetscStrcmp(model->spiders[t].group, model->pmgroups[q].group, &same));
+      if (same) s = t;
+    }
+    if (s >= 0) { /* a point mass on a spider group sits on the spider's node */
+      PetscCheck(pm_of[sp_node[s]] < 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "node %" PetscInt_FMT " has two point masses", ids[sp_node[s]]);
+      pm_of[sp_node[s]] = q;
+      npoints++;
+      continue;
+    }
+    PetscCheck(mesh->groups[g].nnodes > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "point-mass group \"%s\" has no node of the model", model->pmgroups[q].group);
+    for (PetscInt k = 0; k < mesh->groups[g].nnodes; k++) {
+      PetscInt n = mesh->groups[g].nodes[k];
+      PetscCheck(pm_of[n] < 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "node %" PetscInt_FMT " has two point masses", ids[n]);
+      PetscCheck(!inertia || ncomp[n] == 6, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "point-mass group \"%s\": node %" PetscInt_FMT " has no rotational DOF for the inertia (put the mass on a beam or spider node)", model->pmgroups[q].group, ids[n]);
+      PetscCheck(dep[n] < 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "point-mass group \"%s\": node %" PetscInt_FMT " depends on a spider; put the mass on the spider (-pointmass <spider group>)", model->pmgroups[q].group, ids[n]);
+      pm_of[n] = q;
+      npoints++;
+    }
+  }
+
+  /* elements: solids, beams, point masses; METIS on the solids and beams */
+  ne = mesh->nelems + mesh->nlines;
   PetscCall(CmsStagePush(timer, CMS_STAGE_PARTITION));
-  PetscCall(PetscMalloc2(ne, &epart, nn, &npart));
-  PetscCall(CmsMeshPartition(mesh, size, epart, npart));
-  /* new node numbering: by owning rank, file order inside a rank */
+  PetscCall(PetscMalloc2(ne + 1, &eptr, mesh->elem_ptr[mesh->nelems] + 2 * mesh->nlines, &eind));
+  eptr[0] = 0;
+  for (PetscInt e = 0; e < mesh->nelems; e++) eptr[e + 1] = mesh->elem_ptr[e + 1];
+  PetscCall(PetscArraycpy(eind, mesh->elem_nodes, mesh->elem_ptr[mesh->nelems]));
+  for (PetscInt e = 0; e < mesh->nlines; e++) {
+    PetscInt k          = mesh->nelems + e;
+    eptr[k + 1]         = eptr[k] + 2;
+    eind[eptr[k]]       = mesh->line_nodes[2 * e];
+    eind[eptr[k] + 1]   = mesh->line_nodes[2 * e + 1];
+  }
+  PetscCall(PetscMalloc2(ne + npoints, &epart, nn, &npart));
+  PetscCall(CmsMeshPartition(ne, eptr, eind, nn0, size, epart, npart));
+  for (PetscInt s = 0; s < nsp; s++)
+    if (sp_node[s] >= nn0) {
+      const CmsGroup *grp;
+      PetscInt        g;
+      PetscCall(CmsMeshFindGroup(mesh, model->spiders[s].group, &g));
+      grp               = &mesh->groups[g];
+      npart[sp_node[s]] = npart[grp->nodes[0]];
+    }
+  /* new node numbering: by owning rank, input order inside a rank */
   PetscCall(PetscCalloc1(size + 1, &count));
-  PetscCall(PetscMalloc3(nn, &newidx, nn, &order, (size_t)nn * nc, &node_eq));
+  PetscCall(PetscMalloc3(nn, &newidx, nn, &order, (size_t)nn * CMS_MAX_COMP, &node_eq));
   for (PetscInt n = 0; n < nn; n++) count[npart[n] + 1]++;
   for (PetscMPIInt r = 0; r < size; r++) count[r + 1] += count[r];
   PetscCall(PetscCalloc2(size, &P->node_count, size, &P->eq_count));
   for (PetscInt n = 0; n < nn; n++) {
-    newidx[n]          = count[npart[n]]++;
-    order[newidx[n]]   = n;
+    newidx[n]        = count[npart[n]]++;
+    order[newidx[n]] = n;
     P->node_count[npart[n]]++;
   }
   PetscCall(PetscFree(count));
+
+  /* supports and interfaces: a group carrying a spider means the spider's node */
+  for (PetscInt n = 0; n < nn; n++) {
+    fixmask[n] = 0;
+    iface[n]   = PETSC_FALSE;
+  }
+  for (PetscInt i = 0; i < model->nsupports + model->ninterfaces; i++) {
+    PetscBool   is_fix = (PetscBool)(i < model->nsupports);
+    const char *name   = is_fix ? model->supports[i].group : model->interfaces[i - model->nsupports];
+    PetscInt    g, s = -1, nfixed_iface = 0;
+
+    PetscCall(FindGroup(model, mesh, name, is_fix ? "-fix" : "-interface", &g));
+    for (PetscInt t = 0; t < nsp; t++) {
+      PetscBool same;
+      PetscCall(PetscStrcmp(model->spiders[t].group, name, &same));
+      if (same) s = t;
+    }
+    if (s >= 0) {
+      PetscInt n = sp_node[s];
+      if (is_fix) fixmask[n] |= model->supports[i].mask;
+      else {
+        PetscCheck(!fixmask[n], PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "-interface group \"%s\": the spider's node has DOFs fixed by -fix: a DOF cannot be both fixed and a boundary DOF", name);
+        iface[n] = PETSC_TRUE;
+      }
+      continue;
+    }
+    PetscCheck(mesh->groups[g].nnodes > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "%s group \"%s\" has no node of the model", is_fix ? "-fix" : "-interface", name);
+    for (PetscInt k = 0; k < mesh->groups[g].nnodes; k++) {
+      PetscInt n = mesh->groups[g].nodes[k];
+      PetscCheck(dep[n] < 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "%s group \"%s\": node %" PetscInt_FMT " depends on spider \"%s\"; name the spider's group to %s its node", is_fix ? "-fix" : "-interface", name, ids[n], model->spiders[dep[n]].group, is_fix ? "fix" : "use");
+      if (is_fix) fixmask[n] |= model->supports[i].mask;
+      else {
+        iface[n] = PETSC_TRUE;
+        if (fixmask[n] & ((1 << ncomp[n]) - 1)) nfixed_iface++;
+      }
+    }
+    PetscCheck(!nfixed_iface, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "-interface group \"%s\" has %" PetscInt_FMT " nodes with DOFs fixed by -fix: a DOF cannot be both fixed and a boundary DOF", name, nfixed_iface);
+  }
   /* equations in the new node order: contiguous per rank */
-  PetscCall(PetscMalloc2(nn, &fixmask, nn, &iface));
-  PetscCall(CmsDofMapNodeFlags(model, mesh, fixmask, iface));
   for (PetscInt k = 0; k < nn; k++) {
     PetscInt n = order[k];
-    for (PetscInt c = 0; c < nc; c++) {
-      if (fixmask[n] & (1 << c)) {
-        node_eq[n * nc + c] = -1;
+    for (PetscInt c = 0; c < CMS_MAX_COMP; c++) {
+      PetscInt *eq = &node_eq[n * CMS_MAX_COMP + c];
+      if (c >= ncomp[n]) *eq = CMS_EQ_NONE;
+      else if (dep[n] >= 0) *eq = CMS_EQ_DEPENDENT;
+      else if (fixmask[n] & (1 << c)) {
+        *eq = CMS_EQ_FIXED;
         nfixed++;
       } else {
-        node_eq[n * nc + c] = neq++;
+        *eq = neq++;
         P->eq_count[npart[n]]++;
         if (iface[n]) nbound++;
       }
     }
   }
   PetscCheck(neq > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "every DOF of mesh %s is fixed", model->mesh_path);
+  for (PetscInt s = 0; s < nsp; s++)
+    for (PetscInt c = 0; c < 6; c++) model->spiders[s].eq[c] = node_eq[sp_node[s] * CMS_MAX_COMP + c];
+
   /* node packets */
   PetscCall(PetscCalloc4(size, &P->nint, size, &P->nreal, size, &P->eint, size, &P->ereal));
-  PetscCall(PetscMalloc2((size_t)nn * (2 + nc), &P->node_buf_i, (size_t)nn * 3, &P->node_buf_r));
+  PetscCall(PetscMalloc2((size_t)nn * NODE_INTS, &P->node_buf_i, (size_t)nn * 3, &P->node_buf_r));
   for (PetscInt k = 0; k < nn; k++) {
-    PetscInt n = order[k], *bi = &P->node_buf_i[(size_t)k * (2 + nc)];
-    bi[0] = mesh->node_ids[n];
-    bi[1] = iface[n];
-    for (PetscInt c = 0; c < nc; c++) bi[2 + c] = node_eq[n * nc + c];
-    for (PetscInt d = 0; d < 3; d++) P->node_buf_r[3 * k + d] = mesh->coords[3 * n + d];
-    P->nint[npart[n]] += 2 + nc;
+    PetscInt n = order[k], *bi = &P->node_buf_i[(size_t)k * NODE_INTS];
+    bi[0] = ids[n];
+    bi[1] = ncomp[n];
+    bi[2] = iface[n];
+    bi[3] = dep[n];
+    bi[4] = attach[n];
+    for (PetscInt c = 0; c < CMS_MAX_COMP; c++) bi[5 + c] = node_eq[n * CMS_MAX_COMP + c];
+    for (PetscInt d = 0; d < 3; d++) P->node_buf_r[3 * k + d] = xyz[3 * n + d];
+    P->nint[npart[n]] += NODE_INTS;
     P->nreal[npart[n]] += 3;
   }
-  /* element packets, grouped by rank */
-  PetscCall(PetscCalloc1(size + 1, &eoff));
-  PetscCall(PetscArrayzero(P->type_count, CMS_ELEM_NTYPES));
-  for (PetscInt e = 0; e < ne; e++) {
-    PetscInt nen = mesh->elem_ptr[e + 1] - mesh->elem_ptr[e];
-    P->eint[epart[e]] += 4 + nc * nen;
-    P->ereal[epart[e]] += 3 * nen;
-    P->type_count[mesh->elem_type[e]]++;
-  }
+  /* element packets, grouped by rank: solids, beams, then point masses (on the node's rank) */
   {
-    PetscInt  *ioff, *roff, ni = 0, nr = 0;
+    PetscInt  ntot = ne + npoints, ni = 0, nr = 0, *ioff, *roff, *etype, *eprop, *eid, *enodes_ptr, *enodes, q = 0;
+    PetscCall(PetscMalloc5(ntot, &etype, ntot, &eprop, ntot, &eid, ntot + 1, &enodes_ptr, eptr[ne] + npoints, &enodes));
+    PetscCall(PetscArraycpy(enodes, eind, eptr[ne]));
+    PetscCall(PetscArraycpy(enodes_ptr, eptr, ne + 1));
+    for (PetscInt e = 0; e < mesh->nelems; e++) {
+      etype[e] = mesh->elem_type[e];
+      eprop[e] = mesh->elem_group[e] >= 0 ? mesh->elem_group[e] : model->nmat - 1;
+      eid[e]   = mesh->elem_ids[e];
+    }
+    for (PetscInt e = 0; e < mesh->nlines; e++) {
+      PetscInt k = mesh->nelems + e;
+      etype[k]   = CMS_ELEM_BEAM2;
+      eid[k]     = mesh->line_ids[e];
+      eprop[k]   = -1;
+      for (PetscInt b = 0; b < model->nbeamgroups; b++) {
+        PetscBool same;
+        PetscCall(PetscStrcmp(model->beamgroups[b].group, mesh->groups[mesh->line_group[e]].name, &same));
+        if (same) eprop[k] = b;
+      }
+    }
+    for (PetscInt n = 0; n < nn; n++)
+      if (pm_of[n] >= 0) {
+        PetscInt k           = ne + q++;
+        etype[k]             = CMS_ELEM_POINT;
+        eprop[k]             = pm_of[n];
+        eid[k]               = ids[n];
+        enodes[eptr[ne] + q - 1] = n;
+        enodes_ptr[k + 1]    = enodes_ptr[k] + 1;
+        epart[k]             = npart[n];
+        P->point_mass += model->pmgroups[pm_of[n]].m;
+      }
+    PetscCall(PetscArrayzero(P->type_count, CMS_ELEM_NTYPES));
+    for (PetscInt e = 0; e < ntot; e++) {
+      PetscInt nen = enodes_ptr[e + 1] - enodes_ptr[e], kc = CmsElemKernelComp((CmsElemType)etype[e], ncomp[enodes[enodes_ptr[e]]]);
+      P->eint[epart[e]] += 5 + nen + kc * nen;
+      P->ereal[epart[e]] += 3 * nen;
+      P->type_count[etype[e]]++;
+    }
     PetscCall(PetscMalloc2(size, &ioff, size, &roff));
     for (PetscMPIInt r = 0; r < size; r++) {
       ioff[r] = ni;
@@ -143,34 +344,42 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
       nr += P->ereal[r];
     }
     PetscCall(PetscMalloc2(ni, &P->elem_buf_i, nr, &P->elem_buf_r));
-    for (PetscInt e = 0; e < ne; e++) {
-      PetscInt        r = epart[e], nen = mesh->elem_ptr[e + 1] - mesh->elem_ptr[e];
+    for (PetscInt e = 0; e < ntot; e++) {
+      PetscInt        r = epart[e], nen = enodes_ptr[e + 1] - enodes_ptr[e];
+      PetscInt        kc = CmsElemKernelComp((CmsElemType)etype[e], ncomp[enodes[enodes_ptr[e]]]);
       PetscInt       *bi = &P->elem_buf_i[ioff[r]];
       PetscReal      *br = &P->elem_buf_r[roff[r]];
-      const PetscInt *en = &mesh->elem_nodes[mesh->elem_ptr[e]];
+      const PetscInt *en = &enodes[enodes_ptr[e]];
 
-      bi[0] = mesh->elem_type[e];
-      bi[1] = mesh->elem_group[e] >= 0 ? mesh->elem_group[e] : model->nmat - 1;
-      bi[2] = mesh->elem_ids[e];
+      bi[0] = etype[e];
+      bi[1] = eprop[e];
+      bi[2] = eid[e];
       bi[3] = nen;
+      bi[4] = kc;
       for (PetscInt a = 0; a < nen; a++) {
-        for (PetscInt c = 0; c < nc; c++) bi[4 + a * nc + c] = node_eq[en[a] * nc + c];
-        for (PetscInt d = 0; d < 3; d++) br[3 * a + d] = mesh->coords[3 * en[a] + d];
+        bi[5 + a] = dep[en[a]];
+        for (PetscInt c = 0; c < kc; c++) bi[5 + nen + a * kc + c] = node_eq[en[a] * CMS_MAX_COMP + c];
+        for (PetscInt d = 0; d < 3; d++) br[3 * a + d] = xyz[3 * en[a] + d];
       }
-      ioff[r] += 4 + nc * nen;
+      ioff[r] += 5 + nen + kc * nen;
       roff[r] += 3 * nen;
     }
     PetscCall(PetscFree2(ioff, roff));
+    PetscCall(PetscFree5(etype, eprop, eid, enodes_ptr, enodes));
   }
   P->globals[0] = nn;
   P->globals[1] = neq;
   P->globals[2] = nfixed;
   P->globals[3] = nbound;
-  P->globals[4] = ne;
-  PetscCall(PetscFree(eoff));
-  PetscCall(PetscFree2(fixmask, iface));
+  P->globals[4] = mesh->nelems;
+  P->globals[5] = mesh->nlines;
+  P->globals[6] = npoints;
+  PetscCall(PetscFree2(eptr, eind));
   PetscCall(PetscFree3(newidx, order, node_eq));
   PetscCall(PetscFree2(epart, npart));
+  PetscCall(PetscFree7(ids, xyz, ncomp, dep, attach, fixmask, iface));
+  PetscCall(PetscFree(pm_of));
+  PetscCall(PetscFree(sp_node));
   PetscCall(CmsStagePop(timer));
   PetscFunctionReturn(0);
 }
@@ -187,7 +396,7 @@ static PetscErrorCode RootPacketsDestroy(RootPackets *P)
 
 static PetscErrorCode ScatterBuffer(MPI_Comm comm, const PetscMPIInt counts[], const void *sendbuf, MPI_Datatype type, size_t tsize, PetscMPIInt *nrecv, void **recvbuf)
 {
-  PetscMPIInt  rank, size, *displs = NULL;
+  PetscMPIInt rank, size, *displs = NULL;
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
@@ -226,13 +435,71 @@ static PetscErrorCode BroadcastGroups(CmsModel model, const CmsMesh *mesh)
   PetscFunctionReturn(0);
 }
 
+/* Unpack this rank's elements; build the assembled ("generalized") equation lists: kernel
+   DOFs of independent nodes, then 6 per spider touched. */
+static PetscErrorCode UnpackElements(CmsModel model, const PetscInt *bi, PetscMPIInt n)
+{
+  PetscInt ne = 0, nnod = 0, nk = 0, ng = 0;
+
+  PetscFunctionBeginUser;
+  for (PetscInt k = 0; k < n; k += 5 + bi[k + 3] * (1 + bi[k + 4])) {
+    PetscInt nen = bi[k + 3], kc = bi[k + 4], nsp = 0, sp[CMS_ELEM_MAX_NODES];
+    ne++;
+    nnod += nen;
+    nk += kc * nen;
+    for (PetscInt a = 0; a < nen; a++) {
+      PetscInt d = bi[k + 5 + a], j;
+      if (d < 0) {
+        ng += kc;
+        continue;
+      }
+      for (j = 0; j < nsp; j++)
+        if (sp[j] == d) break;
+      if (j == nsp) sp[nsp++] = d;
+    }
+    ng += 6 * nsp;
+  }
+  model->nelems = ne;
+  PetscCall(PetscMalloc4(ne, &model->elem_type, ne, &model->elem_id, ne, &model->elem_mat, ne + 1, &model->elem_ptr));
+  PetscCall(PetscMalloc3(ne + 1, &model->elem_kptr, ne + 1, &model->elem_gptr, PetscMax(nnod, 1), &model->elem_dep));
+  PetscCall(PetscMalloc2(PetscMax(nk, 1), &model->elem_keq, PetscMax(ng, 1), &model->elem_geq));
+  model->elem_ptr[0] = model->elem_kptr[0] = model->elem_gptr[0] = 0;
+  ne                                                                = 0;
+  for (PetscInt k = 0; k < n; k += 5 + bi[k + 3] * (1 + bi[k + 4]), ne++) {
+    PetscInt        nen = bi[k + 3], kc = bi[k + 4], nsp = 0, sp[CMS_ELEM_MAX_NODES];
+    const PetscInt *dep = &bi[k + 5], *eq = &bi[k + 5 + nen];
+    PetscInt       *g   = &model->elem_geq[model->elem_gptr[ne]];
+
+    model->elem_type[ne]    = (CmsElemType)bi[k];
+    model->elem_mat[ne]     = bi[k + 1];
+    model->elem_id[ne]      = bi[k + 2];
+    model->elem_ptr[ne + 1] = model->elem_ptr[ne] + nen;
+    model->elem_kptr[ne + 1] = model->elem_kptr[ne] + kc * nen;
+    PetscCall(PetscArraycpy(&model->elem_dep[model->elem_ptr[ne]], dep, nen));
+    PetscCall(PetscArraycpy(&model->elem_keq[model->elem_kptr[ne]], eq, kc * nen));
+    for (PetscInt a = 0; a < nen; a++)
+      if (dep[a] < 0)
+        for (PetscInt c = 0; c < kc; c++) *g++ = eq[a * kc + c];
+    for (PetscInt a = 0; a < nen; a++) {
+      PetscInt j;
+      if (dep[a] < 0) continue;
+      for (j = 0; j < nsp; j++)
+        if (sp[j] == dep[a]) break;
+      if (j < nsp) continue;
+      sp[nsp++] = dep[a];
+      for (PetscInt c = 0; c < 6; c++) *g++ = model->spiders[dep[a]].eq[c];
+    }
+    model->elem_gptr[ne + 1] = (PetscInt)(g - model->elem_geq);
+  }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CmsModelSetUp(CmsModel model, CmsTimer *timer)
 {
   PetscMPIInt    rank, size, n;
   CmsMesh        mesh;
   RootPackets    P;
   PetscErrorCode ierr = 0;
-  PetscInt       nc   = model->ncomp;
   void          *buf_i, *buf_r;
 
   PetscFunctionBeginUser;
@@ -243,13 +510,27 @@ PetscErrorCode CmsModelSetUp(CmsModel model, CmsTimer *timer)
   PetscCheck(model->mesh_path[0], model->comm, PETSC_ERR_USER_INPUT, "no mesh: give -mesh file.msh");
 
   PetscCall(CmsStagePush(timer, CMS_STAGE_READ));
-  if (rank == 0) ierr = CmsMeshLoadGmsh(model->mesh_path, &mesh);
+  if (rank == 0) {
+    const char **bn;
+    ierr = PetscMalloc1(PetscMax(model->nbeamgroups, 1), &bn);
+    for (PetscInt b = 0; !ierr && b < model->nbeamgroups; b++) bn[b] = model->beamgroups[b].group;
+    if (!ierr) ierr = CmsMeshLoadGmshBeams(model->mesh_path, model->nbeamgroups, bn, &mesh);
+    (void)PetscFree(bn);
+  }
   PetscCall(RootStatus(model->comm, ierr, "reading the mesh"));
   PetscCall(CmsStagePop(timer));
 
   PetscCall(BroadcastGroups(model, &mesh));
   PetscCall(CmsDofMapCheckGroups(model));
   PetscCall(CmsMaterialsSetFromOptions(model));
+  for (PetscInt b = 0; b < model->nbeamgroups; b++) {
+    model->beamgroups[b].mat = model->nmat - 1;
+    for (PetscInt g = 0; g < model->ngroups; g++) {
+      PetscBool same;
+      PetscCall(PetscStrcmp(model->group_name[g], model->beamgroups[b].group, &same));
+      if (same) model->beamgroups[b].mat = g;
+    }
+  }
 
   if (rank == 0) ierr = RootBuildPackets(model, &mesh, size, &P, timer);
   PetscCall(RootStatus(model->comm, ierr, "setting up the model"));
@@ -258,11 +539,16 @@ PetscErrorCode CmsModelSetUp(CmsModel model, CmsTimer *timer)
   PetscCall(CmsStagePush(timer, CMS_STAGE_PARTITION));
   PetscCallMPI(MPI_Bcast(P.globals, 8, MPIU_INT, 0, model->comm));
   PetscCallMPI(MPI_Bcast(P.type_count, CMS_ELEM_NTYPES, MPIU_INT, 0, model->comm));
+  PetscCallMPI(MPI_Bcast(&P.point_mass, 1, MPIU_REAL, 0, model->comm));
+  if (model->nspiders) PetscCallMPI(MPI_Bcast(model->spiders, (PetscMPIInt)(model->nspiders * sizeof(CmsSpider)), MPI_BYTE, 0, model->comm));
   model->nnodes_global    = P.globals[0];
   model->neq_global       = P.globals[1];
   model->nfixed_global    = P.globals[2];
   model->nboundary_global = P.globals[3];
   model->nelems_global    = P.globals[4];
+  model->nbeams_global    = P.globals[5];
+  model->npoints_global   = P.globals[6];
+  model->mass_points      = P.point_mass;
   PetscCall(PetscArraycpy(model->elem_type_count, P.type_count, CMS_ELEM_NTYPES));
   PetscCallMPI(MPI_Scatter(P.node_count, 1, MPIU_INT, &model->nnodes, 1, MPIU_INT, 0, model->comm));
   PetscCallMPI(MPI_Scatter(P.eq_count, 1, MPIU_INT, &model->neq, 1, MPIU_INT, 0, model->comm));
@@ -273,18 +559,25 @@ PetscErrorCode CmsModelSetUp(CmsModel model, CmsTimer *timer)
   /* owned nodes */
   PetscCall(ScatterBuffer(model->comm, P.nint, P.node_buf_i, MPIU_INT, sizeof(PetscInt), &n, &buf_i));
   PetscCall(ScatterBuffer(model->comm, P.nreal, P.node_buf_r, MPIU_REAL, sizeof(PetscReal), &n, &buf_r));
-  PetscCall(PetscMalloc4(model->nnodes, &model->node_ids, 3 * model->nnodes, &model->coords, nc * model->nnodes, &model->node_eq, PetscMax(model->neq, 1), &model->eq_boundary));
+  PetscCall(PetscMalloc4(model->nnodes, &model->node_ids, 3 * model->nnodes, &model->coords, CMS_MAX_COMP * model->nnodes, &model->node_eq, PetscMax(model->neq, 1), &model->eq_boundary));
+  PetscCall(PetscMalloc3(model->nnodes, &model->node_ncomp, model->nnodes, &model->node_spider, model->nnodes, &model->node_attach));
   {
     const PetscInt *bi = (const PetscInt *)buf_i;
     PetscInt        k  = 0;
+    model->ndof        = 0;
     for (PetscInt a = 0; a < model->nnodes; a++) {
-      model->node_ids[a] = bi[a * (2 + nc)];
-      for (PetscInt c = 0; c < nc; c++) {
-        PetscInt eq                  = bi[a * (2 + nc) + 2 + c];
-        model->node_eq[a * nc + c] = eq;
+      const PetscInt *ni = &bi[a * NODE_INTS];
+      model->node_ids[a]    = ni[0];
+      model->node_ncomp[a]  = ni[1];
+      model->node_spider[a] = ni[3];
+      model->node_attach[a] = ni[4];
+      model->ndof += ni[1];
+      for (PetscInt c = 0; c < CMS_MAX_COMP; c++) {
+        PetscInt eq                          = ni[5 + c];
+        model->node_eq[a * CMS_MAX_COMP + c] = eq;
         if (eq >= 0) {
           PetscCheck(eq == model->eq_start + k, PETSC_COMM_SELF, PETSC_ERR_PLIB, "equation numbering is not contiguous");
-          model->eq_boundary[k++] = bi[a * (2 + nc) + 1] ? PETSC_TRUE : PETSC_FALSE;
+          model->eq_boundary[k++] = ni[2] ? PETSC_TRUE : PETSC_FALSE;
         }
       }
     }
@@ -292,29 +585,13 @@ PetscErrorCode CmsModelSetUp(CmsModel model, CmsTimer *timer)
   }
   PetscCall(PetscFree(buf_i));
   PetscCall(PetscFree(buf_r));
+  PetscCallMPI(MPI_Exscan(&model->ndof, &model->dof_start, 1, MPIU_INT, MPI_SUM, model->comm));
+  if (rank == 0) model->dof_start = 0;
+  PetscCallMPI(MPI_Allreduce(&model->ndof, &model->ndof_global, 1, MPIU_INT, MPI_SUM, model->comm));
 
   /* elements */
   PetscCall(ScatterBuffer(model->comm, P.eint, P.elem_buf_i, MPIU_INT, sizeof(PetscInt), &n, &buf_i));
-  {
-    const PetscInt *bi = (const PetscInt *)buf_i;
-    PetscInt        ne = 0, nnod = 0;
-    for (PetscInt k = 0; k < n; k += 4 + nc * bi[k + 3]) {
-      ne++;
-      nnod += bi[k + 3];
-    }
-    model->nelems = ne;
-    PetscCall(PetscMalloc4(ne, &model->elem_type, ne, &model->elem_id, ne, &model->elem_mat, ne + 1, &model->elem_ptr));
-    PetscCall(PetscMalloc1(nc * nnod, &model->elem_eq));
-    model->elem_ptr[0] = 0;
-    ne                 = 0;
-    for (PetscInt k = 0; k < n; k += 4 + nc * bi[k + 3], ne++) {
-      model->elem_type[ne]    = (CmsElemType)bi[k];
-      model->elem_mat[ne]     = bi[k + 1];
-      model->elem_id[ne]      = bi[k + 2];
-      model->elem_ptr[ne + 1] = model->elem_ptr[ne] + bi[k + 3];
-      PetscCall(PetscArraycpy(&model->elem_eq[nc * model->elem_ptr[ne]], &bi[k + 4], nc * bi[k + 3]));
-    }
-  }
+  PetscCall(UnpackElements(model, (const PetscInt *)buf_i, n));
   PetscCall(PetscFree(buf_i));
   PetscCall(ScatterBuffer(model->comm, P.ereal, P.elem_buf_r, MPIU_REAL, sizeof(PetscReal), &n, &buf_r));
   model->elem_coords = (PetscReal *)buf_r;
@@ -353,8 +630,8 @@ PetscErrorCode CmsModelGetSignWeights(CmsModel model, Vec *w)
   PetscCall(VecCreateMPI(model->comm, model->neq, model->neq_global, w));
   PetscCall(VecGetArray(*w, &a));
   for (PetscInt n = 0; n < model->nnodes; n++)
-    for (PetscInt c = 0; c < model->ncomp; c++) {
-      PetscInt eq = model->node_eq[n * model->ncomp + c];
+    for (PetscInt c = 0; c < model->node_ncomp[n]; c++) {
+      PetscInt eq = model->node_eq[n * CMS_MAX_COMP + c];
       if (eq >= 0) a[eq - model->eq_start] = HashWeight(model->node_ids[n], c);
     }
   PetscCall(VecRestoreArray(*w, &a));
@@ -371,9 +648,14 @@ PetscErrorCode CmsModelDestroy(CmsModel *model)
   PetscCall(PetscFree(m->interfaces));
   PetscCall(PetscFree2(m->mat, m->mat_name));
   PetscCall(PetscFree2(m->group_name, m->group_dim));
+  PetscCall(PetscFree(m->spiders));
+  PetscCall(PetscFree(m->beamgroups));
+  PetscCall(PetscFree(m->pmgroups));
   PetscCall(PetscFree4(m->node_ids, m->coords, m->node_eq, m->eq_boundary));
+  PetscCall(PetscFree3(m->node_ncomp, m->node_spider, m->node_attach));
   PetscCall(PetscFree4(m->elem_type, m->elem_id, m->elem_mat, m->elem_ptr));
-  PetscCall(PetscFree(m->elem_eq));
+  PetscCall(PetscFree3(m->elem_kptr, m->elem_gptr, m->elem_dep));
+  PetscCall(PetscFree2(m->elem_keq, m->elem_geq));
   PetscCall(PetscFree(m->elem_coords));
   PetscCall(MatDestroy(&m->K));
   PetscCall(MatDestroy(&m->M));

@@ -7,7 +7,7 @@ PetscErrorCode CmsModelGetRigidBodyModes(CmsModel model, Mat *R)
 {
   PetscReal    c[3] = {0, 0, 0};
   PetscScalar *r;
-  PetscInt     ld, nc = model->ncomp, ng = model->nnodes_global;
+  PetscInt     ld, ng = model->nnodes_global;
 
   PetscFunctionBeginUser;
   for (PetscInt a = 0; a < model->nnodes; a++)
@@ -19,11 +19,15 @@ PetscErrorCode CmsModelGetRigidBodyModes(CmsModel model, Mat *R)
   PetscCall(MatDenseGetArrayWrite(*R, &r));
   for (PetscInt a = 0; a < model->nnodes; a++) {
     const PetscReal x[3] = {model->coords[3 * a] - c[0], model->coords[3 * a + 1] - c[1], model->coords[3 * a + 2] - c[2]};
-    for (PetscInt i = 0; i < 3 && i < nc; i++) {
-      PetscInt eq = model->node_eq[a * nc + i], k;
+    for (PetscInt i = 0; i < model->node_ncomp[a]; i++) {
+      PetscInt eq = model->node_eq[a * CMS_MAX_COMP + i], k;
       if (eq < 0) continue;
       k = eq - model->eq_start;
       for (PetscInt j = 0; j < 6; j++) r[k + j * ld] = 0;
+      if (i >= 3) { /* rotational DOF: the rigid rotation itself */
+        r[k + i * ld] = 1;
+        continue;
+      }
       r[k + i * ld] = 1;
       /* rotation about axis j: u = e_j x x, component i = eps_{i j l} x_l */
       for (PetscInt j = 0; j < 3; j++) {

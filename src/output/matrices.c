@@ -27,8 +27,8 @@ PetscErrorCode CmsModelWriteMatrices(CmsModel model, const char dir[])
   PetscCall(PetscViewerASCIIPrintf(v, "equation,node,component,x,y,z,boundary\n"));
   PetscCall(PetscViewerASCIIPushSynchronized(v));
   for (PetscInt a = 0; a < model->nnodes; a++)
-    for (PetscInt c = 0; c < model->ncomp; c++) {
-      PetscInt eq = model->node_eq[a * model->ncomp + c];
+    for (PetscInt c = 0; c < model->node_ncomp[a]; c++) {
+      PetscInt eq = model->node_eq[a * CMS_MAX_COMP + c];
       if (eq < 0) continue;
       PetscCall(PetscViewerASCIISynchronizedPrintf(v, "%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT ",%.17g,%.17g,%.17g,%d\n", eq, model->node_ids[a], c, (double)model->coords[3 * a], (double)model->coords[3 * a + 1], (double)model->coords[3 * a + 2], (int)model->eq_boundary[eq - model->eq_start]));
     }

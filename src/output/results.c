@@ -3,66 +3,120 @@
 #include "flexcms.h"
 #include "cms_h5.h"
 
-/* Mode-major block [nf][local dofs] of the final shapes, fixed DOFs as zeros, /dofs order. */
+/* Mode-major block [nf][local dofs] of the final shapes in the /dofs order: fixed DOFs as zeros,
+   the DOFs eliminated by an RBE2 spider recovered from its node (u = u_s + theta_s x r). */
 static PetscErrorCode ShapesLocal(CmsModel model, Mat Phi, PetscInt nf, PetscReal **out)
 {
   const PetscScalar *p;
-  PetscInt           nc = model->ncomp, nd = model->nnodes * nc, ld;
-  PetscReal         *s;
+  PetscInt           nd = model->ndof, ld, ns = model->nspiders;
+  PetscReal         *s, *S;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMalloc1(PetscMax(nf * nd, 1), &s));
+  PetscCall(PetscCalloc1(PetscMax(6 * ns * nf, 1), &S));
   PetscCall(MatDenseGetLDA(Phi, &ld));
   PetscCall(MatDenseGetArrayRead(Phi, &p));
-  for (PetscInt j = 0; j < nf; j++)
-    for (PetscInt k = 0; k < nd; k++) {
-      PetscInt eq     = model->node_eq[k];
-      s[j * nd + k] = eq >= 0 ? PetscRealPart(p[(eq - model->eq_start) + j * ld]) : 0.0;
+  for (PetscInt q = 0; q < ns; q++)
+    for (PetscInt c = 0; c < 6; c++) {
+      PetscInt eq = model->spiders[q].eq[c];
+      if (eq >= model->eq_start && eq < model->eq_start + model->neq)
+        for (PetscInt j = 0; j < nf; j++) S[(q * 6 + c) * nf + j] = PetscRealPart(p[(eq - model->eq_start) + j * ld]);
+    }
+  if (ns) PetscCall(MPIU_Allreduce(MPI_IN_PLACE, S, (PetscMPIInt)(6 * ns * nf), MPIU_REAL, MPIU_SUM, model->comm));
+  for (PetscInt a = 0, k = 0; a < model->nnodes; a++)
+    for (PetscInt c = 0; c < model->node_ncomp[a]; c++, k++) {
+      PetscInt eq = model->node_eq[a * CMS_MAX_COMP + c];
+      for (PetscInt j = 0; j < nf; j++) {
+        PetscReal v = 0;
+        if (eq >= 0) v = PetscRealPart(p[(eq - model->eq_start) + j * ld]);
+        else if (eq == CMS_EQ_DEPENDENT) {
+          PetscInt         q   = model->node_spider[a];
+          const PetscReal *xs  = model->spiders[q].x, *xa = &model->coords[3 * a];
+          const PetscReal  r[3] = {xa[0] - xs[0], xa[1] - xs[1], xa[2] - xs[2]};
+          const PetscReal *Sq  = &S[q * 6 * nf];
+          if (c < 3) {
+            PetscInt i1 = (c + 1) % 3, i2 = (c + 2) % 3;
+            v = Sq[c * nf + j] + Sq[(3 + i1) * nf + j] * r[i2] - Sq[(3 + i2) * nf + j] * r[i1];
+          } else v = Sq[c * nf + j];
+        }
+        s[j * nd + k] = v;
+      }
     }
   PetscCall(MatDenseRestoreArrayRead(Phi, &p));
+  PetscCall(PetscFree(S));
   *out = s;
   PetscFunctionReturn(0);
 }
 
 static PetscErrorCode WriteMeshAndDofs(CmsH5 h5, CmsModel model)
 {
-  PetscInt   nc = model->ncomp, nn = model->nnodes, nd = nn * nc;
-  PetscInt   g2[2] = {model->nnodes_global, 3}, s2[2] = {model->node_start, 0}, c2[2] = {nn, 3};
-  PetscInt   gd = model->nnodes_global * nc, sd = model->node_start * nc;
-  PetscInt  *dn, *dc, *deq, *db;
+  PetscInt  nn = model->nnodes, nd = model->ndof;
+  PetscInt  g2[2] = {model->nnodes_global, 3}, s2[2] = {model->node_start, 0}, c2[2] = {nn, 3};
+  PetscInt  gd = model->ndof_global, sd = model->dof_start;
+  PetscInt *dn, *dc, *deq, *db, *att, *nc;
 
   PetscFunctionBeginUser;
   PetscCall(CmsH5WriteReal(h5, "/mesh/coordinates", 2, g2, s2, c2, model->coords));
   PetscCall(CmsH5WriteInt(h5, "/mesh/node_ids", 1, &g2[0], &s2[0], &c2[0], model->node_ids));
-  PetscCall(PetscMalloc4(nd, &dn, nd, &dc, nd, &deq, nd, &db));
-  for (PetscInt a = 0; a < nn; a++)
-    for (PetscInt c = 0; c < nc; c++) {
-      PetscInt k = a * nc + c, eq = model->node_eq[k];
-      dn[k]      = model->node_ids[a];
-      dc[k]      = c;
-      deq[k]     = eq;
-      db[k]      = eq >= 0 ? (PetscInt)model->eq_boundary[eq - model->eq_start] : 0;
+  PetscCall(PetscMalloc2(PetscMax(nn, 1), &att, PetscMax(nn, 1), &nc));
+  for (PetscInt a = 0; a < nn; a++) {
+    att[a] = model->node_attach[a] >= 0 ? 1 : 0;
+    nc[a]  = model->node_ncomp[a];
+  }
+  PetscCall(CmsH5WriteInt(h5, "/mesh/attachment", 1, &g2[0], &s2[0], &c2[0], att));
+  PetscCall(CmsH5WriteInt(h5, "/mesh/spider", 1, &g2[0], &s2[0], &c2[0], model->node_spider));
+  PetscCall(CmsH5WriteInt(h5, "/mesh/ncomp", 1, &g2[0], &s2[0], &c2[0], nc));
+  PetscCall(PetscFree2(att, nc));
+  PetscCall(PetscMalloc4(PetscMax(nd, 1), &dn, PetscMax(nd, 1), &dc, PetscMax(nd, 1), &deq, PetscMax(nd, 1), &db));
+  for (PetscInt a = 0, k = 0; a < nn; a++)
+    for (PetscInt c = 0; c < model->node_ncomp[a]; c++, k++) {
+      PetscInt eq = model->node_eq[a * CMS_MAX_COMP + c];
+      dn[k]       = model->node_ids[a];
+      dc[k]       = c;
+      deq[k]      = eq;
+      db[k]       = eq >= 0 ? (PetscInt)model->eq_boundary[eq - model->eq_start] : 0;
     }
   PetscCall(CmsH5WriteInt(h5, "/dofs/node", 1, &gd, &sd, &nd, dn));
   PetscCall(CmsH5WriteInt(h5, "/dofs/component", 1, &gd, &sd, &nd, dc));
   PetscCall(CmsH5WriteInt(h5, "/dofs/equation", 1, &gd, &sd, &nd, deq));
   PetscCall(CmsH5WriteInt(h5, "/dofs/boundary", 1, &gd, &sd, &nd, db));
-  PetscCall(CmsH5SetAttrString(h5, "/dofs", "components", "0 ux, 1 uy, 2 uz (3 rx, 4 ry, 5 rz for 6-DOF nodes)"));
+  PetscCall(CmsH5SetAttrString(h5, "/dofs", "components", "0 ux, 1 uy, 2 uz, 3 rx, 4 ry, 5 rz (rotations on 6-DOF nodes only)"));
+  PetscCall(CmsH5SetAttrString(h5, "/dofs", "equation", ">= 0 free equation, -1 fixed, -3 eliminated by an RBE2 spider (recovered in the shapes)"));
   PetscCall(PetscFree4(dn, dc, deq, db));
+  if (model->nspiders) {
+    PetscInt     ns = model->nspiders, *sid;
+    const char **names;
+    PetscReal   *sx;
+    PetscCall(PetscMalloc3(ns, &sid, ns, &names, 3 * ns, &sx));
+    for (PetscInt q = 0; q < ns; q++) {
+      sid[q]   = model->spiders[q].node_id;
+      names[q] = model->spiders[q].group;
+      for (PetscInt d = 0; d < 3; d++) sx[3 * q + d] = model->spiders[q].x[d];
+    }
+    PetscCall(CmsH5WriteIntReplicated(h5, "/spiders/node_id", 1, &ns, sid));
+    PetscCall(CmsH5WriteStrings(h5, "/spiders/group", ns, names));
+    {
+      PetscInt d2[2] = {ns, 3};
+      PetscCall(CmsH5WriteRealReplicated(h5, "/spiders/position", 2, d2, sx));
+    }
+    PetscCall(CmsH5SetAttrString(h5, "/spiders", "type", "rbe2"));
+    PetscCall(PetscFree3(sid, names, sx));
+  }
   PetscFunctionReturn(0);
 }
 
 /* /reduced/boundary_dof[k]: the /dofs index of the boundary DOF of constraint-mode column k. */
 static PetscErrorCode WriteBoundaryDofs(CmsH5 h5, CmsModel model, CmsReduction red)
 {
-  PetscInt *bd, nb = 0, bstart = 0, nc = model->ncomp;
+  PetscInt *bd, nb = 0, bstart = 0;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMalloc1(PetscMax(model->neq, 1), &bd));
-  for (PetscInt k = 0; k < model->nnodes * nc; k++) {
-    PetscInt eq = model->node_eq[k];
-    if (eq >= 0 && model->eq_boundary[eq - model->eq_start]) bd[nb++] = (model->node_start * nc) + k;
-  }
+  for (PetscInt a = 0, k = 0; a < model->nnodes; a++)
+    for (PetscInt c = 0; c < model->node_ncomp[a]; c++, k++) {
+      PetscInt eq = model->node_eq[a * CMS_MAX_COMP + c];
+      if (eq >= 0 && model->eq_boundary[eq - model->eq_start]) bd[nb++] = model->dof_start + k;
+    }
   PetscCallMPI(MPI_Exscan(&nb, &bstart, 1, MPIU_INT, MPI_SUM, model->comm));
   {
     PetscMPIInt rank;
@@ -120,7 +174,7 @@ static PetscErrorCode WriteAttributes(CmsH5 h5, CmsModel model, CmsReduction red
 
 static PetscErrorCode WriteAll(CmsH5 h5, CmsModel model, CmsReduction red, const CmsTimer *timer, PetscLogDouble t_total)
 {
-  PetscInt     nf = red->nf, nr = red->nr, nc = model->ncomp;
+  PetscInt     nf = red->nf, nr = red->nr;
   PetscReal   *shapes, *freq, *rowq;
   PetscInt    *en;
   const char **kinds;
@@ -147,7 +201,7 @@ static PetscErrorCode WriteAll(CmsH5 h5, CmsModel model, CmsReduction red, const
   PetscCall(CmsH5SetAttrInt(h5, "/modes", "rigid_modes", 1, &red->nrigid));
   PetscCall(CmsH5SetAttrInt(h5, "/modes", "dependent_removed", 1, &red->ndependent));
   {
-    PetscInt g[2] = {nf, model->nnodes_global * nc}, s[2] = {0, model->node_start * nc}, c[2] = {nf, model->nnodes * nc};
+    PetscInt g[2] = {nf, model->ndof_global}, s[2] = {0, model->dof_start}, c[2] = {nf, model->ndof};
     PetscCall(ShapesLocal(model, red->Phi, nf, &shapes));
     PetscCall(CmsH5WriteReal(h5, "/modes/shapes", 2, g, s, c, shapes));
     PetscCall(PetscFree(shapes));

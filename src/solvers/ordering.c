@@ -79,6 +79,7 @@ static PetscErrorCode MatGetOrdering_CmsMetisND(Mat mat, MatOrderingType type, I
   PetscBool       done, compress = PETSC_TRUE;
   PetscInt        nseps, niter, seed;
   const char     *prefix;
+  PetscMPIInt     size;
 
   PetscFunctionBeginUser;
   (void)type;
@@ -99,6 +100,8 @@ static PetscErrorCode MatGetOrdering_CmsMetisND(Mat mat, MatOrderingType type, I
   options[METIS_OPTION_NITER] = (idx_t)niter;
   options[METIS_OPTION_SEED]  = (idx_t)seed;
 
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCheck(size == 1, comm, PETSC_ERR_SUP, "ordering %s orders a sequential matrix; on %d ranks the factorization orders the matrix itself (e.g. -factor_mat_mumps_icntl_7)", CMS_MATORDERING_METISND, (int)size);
   PetscCall(MatGetRowIJ(mat, 0, PETSC_TRUE, PETSC_FALSE, &n, &ia, &ja, &done));
   G = mat;
   if (!done) {
@@ -107,7 +110,7 @@ static PetscErrorCode MatGetOrdering_CmsMetisND(Mat mat, MatOrderingType type, I
     PetscCheck(done, comm, PETSC_ERR_SUP, "ordering %s: cannot get the row structure of the matrix", CMS_MATORDERING_METISND);
     G = B;
   }
-  PetscCheck(n <= (PetscInt)PETSC_MAX_INT && ia[n] <= (PetscInt)INT32_MAX, comm, PETSC_ERR_SUP, "ordering %s: the graph exceeds METIS' 32-bit idx_t", CMS_MATORDERING_METISND);
+  PetscCheck((PetscInt64)ia[n] <= (PetscInt64)IDX_MAX, comm, PETSC_ERR_SUP, "ordering %s: the graph exceeds METIS' 32-bit idx_t", CMS_MATORDERING_METISND);
 
   /* compressed graph: one vertex per group, weight = rows in the group, no self loops */
   PetscCall(FindRowGroups(n, ia, ja, compress, &ng, &gstart));
