@@ -55,14 +55,17 @@ def read_petsc_aij(path):
 
 def main():
     bar = os.path.join(MESHES, "bar_tet10.msh")
+    # the bar's end faces are tied to 6-DOF attachment nodes by RBE2 spiders (12 boundary DOF);
+    # the full-model references carry the same spiders
+    SP = ["-spider", "end_a,end_b"]
     with tempfile.TemporaryDirectory() as tmp:
-        rc, err, ref = run(tmp, "ref", ["-mesh", bar, "-cms_method", "modal", "-cms_nmodes", "30"])
+        rc, err, ref = run(tmp, "ref", ["-mesh", bar, "-cms_method", "modal", "-cms_nmodes", "30"] + SP)
         assert rc == 0, err
         fref = elastic(ref)  # 24 elastic free-free frequencies of the full model
         # (a) free-interface frequencies exact, the next ones upper bounds converging with modes
         prev_err = None
         for m in (4, 8, 12):
-            rc, err, cc = run(tmp, f"cc{m}", ["-mesh", bar, "-interface", "end_a,end_b", "-cms_method", "cc", "-cms_nmodes", str(m)])
+            rc, err, cc = run(tmp, f"cc{m}", ["-mesh", bar, "-interface", "end_a,end_b", "-cms_method", "cc", "-cms_nmodes", str(m)] + SP)
             assert rc == 0, err
             fe = elastic(cc)
             exact = np.max(np.abs(fe[:m] / fref[:m] - 1))
@@ -77,8 +80,8 @@ def main():
                   f"|PhiTMPhi-I| {cc['attrs']['orthogonality_mass']:.1e}, |PhiTKPhi-L| {cc['attrs']['orthogonality_stiffness']:.1e}")
             check(f"cc m={m}: 6 rigid modes", cc["attrs"]["rigid_modes"] == 6, f"{cc['attrs']['rigid_modes']}")
         # (b) clamped part: no rigid modes; free-interface modes are those of the supported part
-        rc, err, ref_c = run(tmp, "refc", ["-mesh", bar, "-fix", "end_a", "-cms_method", "modal", "-cms_nmodes", "8"])
-        rc2, err2, ccc = run(tmp, "ccc", ["-mesh", bar, "-fix", "end_a", "-interface", "end_b", "-cms_method", "cc", "-cms_nmodes", "6"])
+        rc, err, ref_c = run(tmp, "refc", ["-mesh", bar, "-fix", "end_a", "-cms_method", "modal", "-cms_nmodes", "8"] + SP)
+        rc2, err2, ccc = run(tmp, "ccc", ["-mesh", bar, "-fix", "end_a", "-interface", "end_b", "-cms_method", "cc", "-cms_nmodes", "6"] + SP)
         assert rc == 0 and rc2 == 0, err + err2
         check("cc clamped: 0 rigid modes", ccc["attrs"]["rigid_modes"] == 0, f"{ccc['attrs']['rigid_modes']}")
         d = np.max(np.abs(elastic(ccc)[:6] / ref_c["frequency"][:6] - 1))
@@ -92,16 +95,19 @@ def main():
         for m in (4, 8, 16):
             row = []
             for meth in ("cb", "cc"):
-                rc, err, r = run(tmp, f"{meth}{m}c", ["-mesh", bar, "-interface", "end_a,end_b", "-cms_method", meth, "-cms_nmodes", str(m)])
+                rc, err, r = run(tmp, f"{meth}{m}c", ["-mesh", bar, "-interface", "end_a,end_b", "-cms_method", meth, "-cms_nmodes", str(m)] + SP)
                 assert rc == 0, err
                 e = np.max(np.abs(elastic(r)[:8] / fref[:8] - 1))
                 errs[(meth, m)] = e
                 row.append(e)
             print(f"  {m:3d} | {row[0]:.3e}  {row[1]:.3e}")
         for meth in ("cb", "cc"):
-            check(f"{meth} converges to the full model", errs[(meth, 16)] < errs[(meth, 8)] < errs[(meth, 4)] and errs[(meth, 16)] < 1e-2, f"{errs[(meth, 4)]:.2e} -> {errs[(meth, 8)]:.2e} -> {errs[(meth, 16)]:.2e}")
+            e4, e8, e16 = errs[(meth, 4)], errs[(meth, 8)], errs[(meth, 16)]
+            # non-increasing down to the round-off floor (1e-9: the eigensolves' accuracy)
+            ok = e8 <= max(e4, 1e-9) and e16 <= max(e8, 1e-9) and e16 < 1e-2 and e16 < e4
+            check(f"{meth} converges to the full model", ok, f"{e4:.2e} -> {e8:.2e} -> {e16:.2e}")
         faster = "cc" if errs[("cc", 8)] < errs[("cb", 8)] else "cb"
-        print(f"faster per retained mode on bar_tet10 (end faces as interface): {faster}")
+        print(f"faster per retained mode on bar_tet10 (RBE2 spiders on the end faces as interface): {faster}")
         # (e) static exactness of the attachment modes (inertia-relief sense) on the free cube
         cube = os.path.join(MESHES, "cube_tet10.msh")
         mdir = os.path.join(tmp, "mats")
