@@ -3,7 +3,7 @@
    are transformed first (K_e <- T^T K_e T), which eliminates the dependent nodes exactly. */
 #include "flexcms.h"
 
-static PetscLogEvent CMS_EVENT_ELEMENT = 0;
+static PetscLogEvent CMS_EVENT_ELEMENT = 0, CMS_EVENT_PATTERN = 0, CMS_EVENT_INSERT = 0;
 
 #define CMS_GEN_MAX (CMS_ELEM_MAX_DOFS + 6 * CMS_ELEM_MAX_NODES)
 
@@ -88,12 +88,17 @@ PetscErrorCode CmsModelAssemble(CmsModel model, CmsTimer *timer)
   PetscInt       fail_elem = -1;
 
   PetscFunctionBeginUser;
-  if (!CMS_EVENT_ELEMENT) PetscCall(PetscLogEventRegister("CmsElemMatrices", MAT_CLASSID, &CMS_EVENT_ELEMENT));
+  if (!CMS_EVENT_ELEMENT) {
+    PetscCall(PetscLogEventRegister("CmsElemMatrices", MAT_CLASSID, &CMS_EVENT_ELEMENT));
+    PetscCall(PetscLogEventRegister("CmsAsmPattern", MAT_CLASSID, &CMS_EVENT_PATTERN));
+    PetscCall(PetscLogEventRegister("CmsAsmInsert", MAT_CLASSID, &CMS_EVENT_INSERT));
+  }
   PetscCall(CmsStagePush(timer, CMS_STAGE_ASSEMBLE));
   PetscCall(MatDestroy(&model->K));
   PetscCall(MatDestroy(&model->M));
   PetscCall(PetscMalloc6(CMS_ELEM_MAX_DOFS * CMS_ELEM_MAX_DOFS, &Ke, CMS_ELEM_MAX_DOFS * CMS_ELEM_MAX_DOFS, &Me, CMS_ELEM_MAX_DOFS * CMS_GEN_MAX, &T, CMS_ELEM_MAX_DOFS * CMS_GEN_MAX, &W, CMS_GEN_MAX * CMS_GEN_MAX, &Kg, CMS_GEN_MAX * CMS_GEN_MAX, &Mg));
   /* exact nonzero pattern: insert every element's assembled DOF pattern once */
+  PetscCall(PetscLogEventBegin(CMS_EVENT_PATTERN, 0, 0, 0, 0));
   PetscCall(MatCreate(model->comm, &P));
   PetscCall(MatSetSizes(P, model->neq, model->neq, model->neq_global, model->neq_global));
   PetscCall(MatSetType(P, MATPREALLOCATOR));
@@ -111,6 +116,7 @@ PetscErrorCode CmsModelAssemble(CmsModel model, CmsTimer *timer)
   PetscCall(MatSetOption(model->M, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
   PetscCall(PetscObjectSetName((PetscObject)model->M, "M"));
   PetscCall(MatDestroy(&P));
+  PetscCall(PetscLogEventEnd(CMS_EVENT_PATTERN, 0, 0, 0, 0));
 
   /* An element failure (inverted element, bad section) is recorded and made collective before
      the assembly so that no rank waits forever in MatAssemblyBegin. */
@@ -129,6 +135,7 @@ PetscErrorCode CmsModelAssemble(CmsModel model, CmsTimer *timer)
     }
     mass += me;
     for (PetscInt a = model->elem_ptr[e]; a < model->elem_ptr[e + 1]; a++) has_dep = (PetscBool)(has_dep || model->elem_dep[a] >= 0);
+    PetscCall(PetscLogEventBegin(CMS_EVENT_INSERT, 0, 0, 0, 0));
     if (has_dep) {
       PetscCall(CmsModelElementTransform(model, e, nk, ng, T));
       Congruence(nk, ng, T, Ke, W, Kg);
@@ -139,6 +146,7 @@ PetscErrorCode CmsModelAssemble(CmsModel model, CmsTimer *timer)
       PetscCall(MatSetValues(model->K, nk, eqs, nk, eqs, Ke, ADD_VALUES));
       PetscCall(MatSetValues(model->M, nk, eqs, nk, eqs, Me, ADD_VALUES));
     }
+    PetscCall(PetscLogEventEnd(CMS_EVENT_INSERT, 0, 0, 0, 0));
   }
   PetscCallMPI(MPI_Allreduce(&fail, &fail_all, 1, MPI_INT, MPI_MAX, model->comm));
   if (fail_all) {
