@@ -220,6 +220,9 @@ typedef struct {
 
 PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev, PetscInt ndefl, Vec defl[], const char prefix[], CmsEigenResult *res);
 PetscErrorCode CmsEigenResultDestroy(CmsEigenResult *res);
+/* The same with the block shift-invert Krylov solver (-<prefix>eigensolver block); D: deflation
+   vectors (M-orthonormal columns) or NULL. */
+PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev, Mat D, const char prefix[], CmsEigenResult *res);
 
 /* ---------------------------------------------------------------------------------------
    Reduction: a registered method builds the raw CMS basis T (dense, rows = equations) and the

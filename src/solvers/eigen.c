@@ -36,6 +36,31 @@ PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev,
   MonitorCtx       mon = {nev, 0, ""};
 
   PetscFunctionBeginUser;
+  {
+    char      type[16] = "slepc", opt[128];
+    PetscBool block;
+    PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%seigensolver", prefix));
+    PetscCall(PetscOptionsGetString(NULL, NULL, opt, type, sizeof(type), NULL));
+    PetscCall(PetscStrcmp(type, "block", &block));
+    if (block) {
+      Mat D = NULL;
+      if (ndefl) {
+        PetscInt nl;
+        PetscCall(VecGetLocalSize(defl[0], &nl));
+        PetscCall(MatCreateDense(PetscObjectComm((PetscObject)B), nl, PETSC_DECIDE, PETSC_DETERMINE, ndefl, NULL, &D));
+        for (PetscInt j = 0; j < ndefl; j++) {
+          Vec c;
+          PetscCall(MatDenseGetColumnVecWrite(D, j, &c));
+          PetscCall(VecCopy(defl[j], c));
+          PetscCall(MatDenseRestoreColumnVecWrite(D, j, &c));
+        }
+      }
+      PetscCall(CmsEigenSolveBlock(f, B, sigma, nev, D, prefix, res));
+      PetscCall(MatDestroy(&D));
+      PetscFunctionReturn(0);
+    }
+    PetscCheck(!strcmp(type, "slepc"), PetscObjectComm((PetscObject)B), PETSC_ERR_USER_INPUT, "%s %s: unknown eigensolver (use slepc or block)", opt, type);
+  }
   PetscCall(PetscMemzero(res, sizeof(*res)));
   PetscCall(MatGetSize(B, &N, NULL));
   PetscCall(MatGetLocalSize(B, &n, NULL));
