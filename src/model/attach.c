@@ -71,7 +71,7 @@ PetscErrorCode CmsModelAttachmentsSetFromOptions(CmsModel model)
         PetscCall(PetscStrcasecmp(colon + 1, "rbe3", &rbe3));
         PetscCheck(rbe2 || rbe3, model->comm, PETSC_ERR_USER_INPUT, "-spider %s:%s: unknown spider type (use rbe2 or rbe3)", specs[i], colon + 1);
       }
-      PetscCheck(!rbe3, model->comm, PETSC_ERR_SUP, "-spider %s:rbe3: RBE3 spiders are not implemented yet; use rbe2", specs[i]);
+      PetscCheck(!rbe3, model->comm, PETSC_ERR_USER_INPUT, "-spider %s:rbe3: RBE3 spiders are not implemented yet; use rbe2", specs[i]);
       PetscCall(PetscStrncpy(sp->group, specs[i], CMS_NAME_LEN));
       sp->type      = CMS_SPIDER_RBE2;
       sp->mesh_node = -1;
