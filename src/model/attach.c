@@ -11,23 +11,12 @@ PetscInt CmsElemKernelComp(CmsElemType type, PetscInt node_ncomp)
   return 3;
 }
 
-/* Option-name form of a group name (as for materials). */
-static void OptName(const char name[], char out[], size_t len)
-{
-  size_t i;
-  for (i = 0; name[i] && i + 1 < len; i++) {
-    char c = name[i];
-    out[i] = ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-') ? c : '_';
-  }
-  out[i] = 0;
-}
-
 static PetscErrorCode GetGroupReal(const char prefix[], const char group[], const char field[], PetscReal *v, PetscBool *set)
 {
   char on[CMS_NAME_LEN], opt[CMS_NAME_LEN + 64];
 
   PetscFunctionBeginUser;
-  OptName(group, on, sizeof(on));
+  CmsOptionName(group, on, sizeof(on));
   PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%s_%s_%s", prefix, on, field));
   PetscCall(PetscOptionsGetReal(NULL, NULL, opt, v, set));
   PetscFunctionReturn(0);
@@ -39,7 +28,7 @@ static PetscErrorCode GetGroupRealArray(const char prefix[], const char group[],
   PetscInt got = n;
 
   PetscFunctionBeginUser;
-  OptName(group, on, sizeof(on));
+  CmsOptionName(group, on, sizeof(on));
   PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%s_%s_%s", prefix, on, field));
   PetscCall(PetscOptionsGetRealArray(NULL, NULL, opt, v, &got, set));
   PetscCheck(!*set || got == n, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "%s takes %" PetscInt_FMT " comma-separated values, got %" PetscInt_FMT, opt, n, got);

@@ -3,7 +3,7 @@
 #include "flexcms.h"
 
 /* Option-name form of a group name: characters other than alphanumerics, '_' and '-' become '_'. */
-static void OptionName(const char name[], char out[], size_t len)
+void CmsOptionName(const char name[], char out[], size_t len)
 {
   size_t i;
   for (i = 0; name[i] && i + 1 < len; i++) {
@@ -54,7 +54,7 @@ PetscErrorCode CmsMaterialsSetFromOptions(CmsModel model)
       const char *field[3] = {"E", "nu", "rho"};
       PetscReal  *val[3]   = {&model->mat[g].E, &model->mat[g].nu, &model->mat[g].rho};
 
-      OptionName(model->group_name[g], oname, sizeof(oname));
+      CmsOptionName(model->group_name[g], oname, sizeof(oname));
       for (PetscInt k = 0; k < 3; k++) {
         PetscCall(PetscSNPrintf(opt, sizeof(opt), "-material_%s_%s", oname, field[k]));
         PetscCall(PetscOptionsGetReal(NULL, NULL, opt, val[k], NULL));

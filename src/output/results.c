@@ -117,12 +117,7 @@ static PetscErrorCode WriteBoundaryDofs(CmsH5 h5, CmsModel model, CmsReduction r
       PetscInt eq = model->node_eq[a * CMS_MAX_COMP + c];
       if (eq >= 0 && model->eq_boundary[eq - model->eq_start]) bd[nb++] = model->dof_start + k;
     }
-  PetscCallMPI(MPI_Exscan(&nb, &bstart, 1, MPIU_INT, MPI_SUM, model->comm));
-  {
-    PetscMPIInt rank;
-    PetscCallMPI(MPI_Comm_rank(model->comm, &rank));
-    if (!rank) bstart = 0;
-  }
+  PetscCall(CmsExclusiveScan(model->comm, nb, &bstart));
   if (red->nb == model->nboundary_global && red->nb > 0) PetscCall(CmsH5WriteInt(h5, "/reduced/boundary_dof", 1, &red->nb, &bstart, &nb, bd));
   PetscCall(PetscFree(bd));
   PetscFunctionReturn(0);

@@ -158,3 +158,34 @@ PetscErrorCode CmsDenseAddProduct(Mat Y, PetscReal beta, PetscReal alpha, Mat A,
   PetscCall(PetscFree(tmp));
   PetscFunctionReturn(0);
 }
+
+/* Exclusive prefix sum of n over the ranks (0 on rank 0). */
+PetscErrorCode CmsExclusiveScan(MPI_Comm comm, PetscInt n, PetscInt *start)
+{
+  PetscMPIInt rank;
+
+  PetscFunctionBeginUser;
+  *start = 0;
+  PetscCallMPI(MPI_Exscan(&n, start, 1, MPIU_INT, MPI_SUM, comm));
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (!rank) *start = 0;
+  PetscFunctionReturn(0);
+}
+
+/* Raw-basis bookkeeping common to the methods: nr columns, nb of them boundary modes; the
+   eigenpairs of eig (may be NULL) are the columns off .. off + eig->nconv. */
+PetscErrorCode CmsReductionRecordRaw(CmsReduction red, PetscInt nb, PetscInt nr, PetscInt off, const CmsEigenResult *eig, const CmsFactor *f)
+{
+  PetscFunctionBeginUser;
+  PetscCall(CmsReductionAllocRaw(red, nb, nr));
+  if (eig) {
+    for (PetscInt j = 0; j < eig->nconv; j++) {
+      red->raw_lambda[off + j] = eig->lambda[j];
+      red->raw_resid[off + j]  = eig->resid[j];
+    }
+    red->eig_its = eig->its;
+  }
+  red->factor_time = f->factor_time;
+  red->nfactor     = f->nfactor;
+  PetscFunctionReturn(0);
+}

@@ -53,25 +53,13 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
   PetscCall(CmsStagePop(timer));
 
   /* T = [I 0; Psi Phi_in] in the equation numbering, boundary columns first */
-  PetscCall(CmsReductionAllocRaw(red, nb, nb + nm));
-  for (PetscInt j = 0; j < nm; j++) {
-    red->raw_lambda[nb + j] = eig.lambda[j];
-    red->raw_resid[nb + j]  = eig.resid[j];
-  }
-  red->eig_its     = eig.its;
-  red->factor_time = f.factor_time;
-  red->nfactor     = f.nfactor;
+  PetscCall(CmsReductionRecordRaw(red, nb, nb + nm, nb, nm > 0 ? &eig : NULL, &f));
   PetscCall(MatDestroy(&red->T));
   PetscCall(MatCreateDense(comm, rend - rstart, PETSC_DECIDE, PETSC_DETERMINE, nb + nm, NULL, &red->T));
   PetscCall(PetscObjectSetName((PetscObject)red->T, "cms_basis"));
   PetscCall(ISGetLocalSize(is_b, &nb_loc));
   PetscCall(ISGetLocalSize(is_i, &ni_loc));
-  PetscCallMPI(MPI_Exscan(&nb_loc, &bstart, 1, MPIU_INT, MPI_SUM, comm));
-  {
-    PetscMPIInt rank;
-    PetscCallMPI(MPI_Comm_rank(comm, &rank));
-    if (!rank) bstart = 0;
-  }
+  PetscCall(CmsExclusiveScan(comm, nb_loc, &bstart));
   PetscCall(ISGetIndices(is_b, &ib));
   PetscCall(ISGetIndices(is_i, &ii));
   PetscCall(MatDenseGetLDA(red->T, &ldt));

@@ -133,10 +133,8 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   Vec           *defl = NULL;
   PetscInt       N, n, nm = red->nmodes, nb, nbl, nrig, rstart, bstart = 0, its;
   PetscReal      sigma, *C, diff = 0;
-  PetscMPIInt    rank;
 
   PetscFunctionBeginUser;
-  PetscCallMPI(MPI_Comm_rank(comm, &rank));
   PetscCall(MatGetSize(red->K, &N, NULL));
   PetscCall(MatGetLocalSize(red->K, &n, NULL));
   PetscCall(MatGetOwnershipRange(red->K, &rstart, NULL));
@@ -144,15 +142,10 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   PetscCall(ISGetSize(red->is_b, &nb));
   PetscCheck(nb > 0, comm, PETSC_ERR_USER_INPUT, "-cms_method cc needs boundary DOF: the -interface groups give none");
   PetscCall(ISGetLocalSize(red->is_b, &nbl));
-  PetscCallMPI(MPI_Exscan(&nbl, &bstart, 1, MPIU_INT, MPI_SUM, comm));
-  if (!rank) bstart = 0;
+  PetscCall(CmsExclusiveScan(comm, nbl, &bstart));
 
-  PetscCall(CmsReductionAutoShift(red, &sigma));
-  red->shift = sigma;
-  PetscCall(MatDuplicate(red->K, MAT_COPY_VALUES, &A));
-  PetscCall(MatAXPY(A, -sigma, red->M, SAME_NONZERO_PATTERN));
-  PetscCall(CmsFactorCreate(A, "factor_", timer, &f));
-  PetscCall(CmsProgress(comm, "factorization of K - sigma M (%" PetscInt_FMT " DOF, sigma = %g): %.2f s", N, (double)sigma, f.factor_time));
+  PetscCall(CmsReductionFactorShifted(red, timer, &A, &f));
+  sigma = red->shift;
 
   /* rigid-body modes */
   PetscCall(CmsStagePush(timer, CMS_STAGE_EIGEN));
@@ -234,17 +227,8 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   PetscCall(CmsStagePop(timer));
 
   /* T = [Phi_r | Phi_e | Psi] */
-  PetscCall(CmsReductionAllocRaw(red, nb, nrig + nm + nb));
-  for (PetscInt j = 0; j < red->nr; j++) {
-    red->raw_kind[j] = j < nrig ? CMS_RAW_RIGID : (j < nrig + nm ? CMS_RAW_NORMAL : CMS_RAW_ATTACHMENT);
-    if (j >= nrig && j < nrig + nm) {
-      red->raw_lambda[j] = eig.lambda[j - nrig];
-      red->raw_resid[j]  = eig.resid[j - nrig];
-    }
-  }
-  red->eig_its     = eig.its;
-  red->factor_time = f.factor_time;
-  red->nfactor     = f.nfactor;
+  PetscCall(CmsReductionRecordRaw(red, nb, nrig + nm + nb, nrig, nm > 0 ? &eig : NULL, &f));
+  for (PetscInt j = 0; j < red->nr; j++) red->raw_kind[j] = j < nrig ? CMS_RAW_RIGID : (j < nrig + nm ? CMS_RAW_NORMAL : CMS_RAW_ATTACHMENT);
   PetscCall(MatDestroy(&red->T));
   PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, red->nr, NULL, &red->T));
   PetscCall(PetscObjectSetName((PetscObject)red->T, "cms_basis"));

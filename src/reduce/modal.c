@@ -35,6 +35,21 @@ PetscErrorCode CmsReductionAutoShift(CmsReduction red, PetscReal *sigma)
   PetscFunctionReturn(0);
 }
 
+/* The one factorization of A = K - sigma M with the automatic shift (modal, cc). */
+PetscErrorCode CmsReductionFactorShifted(CmsReduction red, CmsTimer *timer, Mat *A, CmsFactor *f)
+{
+  PetscInt N;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetSize(red->K, &N, NULL));
+  PetscCall(CmsReductionAutoShift(red, &red->shift));
+  PetscCall(MatDuplicate(red->K, MAT_COPY_VALUES, A));
+  PetscCall(MatAXPY(*A, -red->shift, red->M, SAME_NONZERO_PATTERN));
+  PetscCall(CmsFactorCreate(*A, "factor_", timer, f));
+  PetscCall(CmsProgress(red->comm, "factorization of K - sigma M (%" PetscInt_FMT " DOF, sigma = %g): %.2f s", N, (double)red->shift, f->factor_time));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode BuildModal(CmsReduction red, CmsTimer *timer)
 {
   MPI_Comm       comm = red->comm;
@@ -48,26 +63,15 @@ static PetscErrorCode BuildModal(CmsReduction red, CmsTimer *timer)
   PetscCall(MatGetSize(red->K, &N, NULL));
   PetscCheck(nm > 0, comm, PETSC_ERR_USER_INPUT, "-cms_method modal needs -cms_nmodes > 0");
   PetscCheck(nm < N, comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " must be less than the %" PetscInt_FMT " free DOF", nm, N);
-  PetscCall(CmsReductionAutoShift(red, &sigma));
-  red->shift = sigma;
-  PetscCall(MatDuplicate(red->K, MAT_COPY_VALUES, &A));
-  PetscCall(MatAXPY(A, -sigma, red->M, SAME_NONZERO_PATTERN));
-  PetscCall(CmsFactorCreate(A, "factor_", timer, &f));
-  PetscCall(CmsProgress(comm, "factorization of K - sigma M (%" PetscInt_FMT " DOF, sigma = %g): %.2f s", N, (double)sigma, f.factor_time));
+  PetscCall(CmsReductionFactorShifted(red, timer, &A, &f));
+  sigma = red->shift;
 
   PetscCall(CmsStagePush(timer, CMS_STAGE_EIGEN));
   PetscCall(CmsEigenSolve(&f, red->M, sigma, nm, 0, NULL, "free_", &eig));
   PetscCall(CmsBasisFixSigns(eig.V, red->sign_w, NULL));
   PetscCall(CmsStagePop(timer));
 
-  PetscCall(CmsReductionAllocRaw(red, 0, nm));
-  for (PetscInt j = 0; j < nm; j++) {
-    red->raw_lambda[j] = eig.lambda[j];
-    red->raw_resid[j]  = eig.resid[j];
-  }
-  red->eig_its     = eig.its;
-  red->factor_time = f.factor_time;
-  red->nfactor     = f.nfactor;
+  PetscCall(CmsReductionRecordRaw(red, 0, nm, 0, &eig, &f));
   PetscCall(MatDestroy(&red->T));
   red->T = eig.V;
   eig.V  = NULL;
