@@ -264,6 +264,7 @@ struct _n_CmsReduction {
   PetscBool orthonormalize;
   PetscReal rigid_tol;     /* rigid if f_i <= rigid_tol * f_max of the reduced model */
   PetscReal dependent_tol; /* drop reduced-mass directions with s_i <= tol * s_max */
+  PetscReal ortho_cond;    /* above this condition number of the scaled Mhat, orthonormalize at the full level */
   PetscReal shift_rel;     /* modal: shift sigma = -shift_rel * mean(diag K / diag M) */
   PetscInt  max_rigid;     /* more zero modes than this is a mechanism (error) */
   PetscBool check;         /* a posteriori full-model residuals of the final modes */
@@ -331,4 +332,8 @@ PetscErrorCode CmsReductionCreate_CC(CmsReduction red);
    Output
    --------------------------------------------------------------------------------------- */
 PetscErrorCode CmsOutputWrite(const char path[], CmsModel model, CmsReduction red, const CmsTimer *timer, PetscLogDouble t_total);
+/* Inertia invariants I1..I9 of the final modes (-invariants, -invariants_mass), written to /invariants. */
+typedef struct _n_CmsH5 *CmsH5;
+PetscErrorCode CmsInvariantsSetFromOptions(MPI_Comm comm);
+PetscErrorCode CmsInvariantsWrite(CmsH5 h5, CmsModel model, CmsReduction red);
 PetscErrorCode CmsSummaryPrint(MPI_Comm comm, CmsModel model, CmsReduction red, const CmsTimer *timer, PetscLogDouble t_total);

@@ -13,6 +13,11 @@ NP = int(sys.argv[sys.argv.index("--np") + 1]) if "--np" in sys.argv else 1
 MAT = ["-material_E", "2e11", "-material_nu", "0.3", "-material_rho", "7850"]
 BAR = os.path.join(MESHES, "bar_tet10.msh")
 CANT = os.path.join(MESHES, "cantilever_hex20.msh")
+# spider_groups: block with faces xmin, xmax, the edge xmax_edge (nodes also in xmax) and the
+# point "far" outside every element (a group without a node of the model)
+SPG = os.path.join(MESHES, "spider_groups.msh")
+BEAM = os.path.join(MESHES, "beam_line.msh")
+SEC = ["-beam_beam_A", "1e-4", "-beam_beam_Iy", "1e-9", "-beam_beam_Iz", "1e-9", "-beam_beam_J", "2e-9"]
 failures = []
 
 
@@ -67,10 +72,34 @@ def main():
             ("bad group material", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-material_bar_E", "0"] + MAT, 2, "bar"),
             ("unknown method", ["-mesh", CANT, "-cms_method", "guyan"] + MAT, 2, "guyan"),
             ("cb without interface", ["-mesh", BAR, "-cms_method", "cb"] + MAT, 2, "-interface"),
+            ("cc without interface", ["-mesh", BAR, "-cms_method", "cc"] + MAT, 2, "-interface"),
+            ("cc more modes than DOF", ["-mesh", CANT, "-fix", "root", "-interface", "tip", "-cms_method", "cc", "-cms_nmodes", "100000"] + MAT, 2, "100000"),
+            ("cc interface on fixed DOF", ["-mesh", CANT, "-fix", "root", "-interface", "root", "-cms_method", "cc"] + MAT, 2, "root"),
             ("interface on fixed DOF", ["-mesh", CANT, "-fix", "root", "-interface", "root"] + MAT, 2, "root"),
             ("more modes than DOF", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "100000"] + MAT, 2, "100000"),
             ("negative mode count", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "-3"] + MAT, 2, "-3"),
             ("misspelled option, strict", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodse", "4", "-cms_strict_options"] + MAT, 2, "cms_nmodse"),
+            # spiders
+            ("spider on an unknown group", ["-mesh", BAR, "-spider", "end_c", "-interface", "end_a"] + MAT, 2, "end_c"),
+            ("spider on an empty group", ["-mesh", SPG, "-spider", "far", "-interface", "far"] + MAT, 2, 'spider group "far" has no node'),
+            ("overlapping spiders", ["-mesh", SPG, "-spider", "xmax,xmax_edge", "-interface", "xmax"] + MAT, 2, '"xmax" and "xmax_edge" overlap'),
+            # RBE3 is not implemented: a bad option value for this version (README: options -> 2)
+            ("rbe3 spider", ["-mesh", BAR, "-spider", "end_a:rbe3", "-interface", "end_a"] + MAT, 2, "rbe3"),
+            ("unknown spider type", ["-mesh", BAR, "-spider", "end_a:rbe5", "-interface", "end_a"] + MAT, 2, "rbe5"),
+            ("fix of a dependent node's group", ["-mesh", SPG, "-spider", "xmax", "-fix", "xmax_edge", "-cms_method", "modal"] + MAT, 2, '-fix group "xmax_edge"'),
+            ("interface on a dependent node's group", ["-mesh", SPG, "-spider", "xmax", "-interface", "xmax_edge"] + MAT, 2, '-interface group "xmax_edge"'),
+            ("spider node inside its group", ["-mesh", SPG, "-spider", "xmax", "-spider_xmax_node", "6", "-interface", "xmax"] + MAT, 2, "independent node 6 is in its own group"),
+            ("spider point and node", ["-mesh", SPG, "-spider", "xmax", "-spider_xmax_node", "1", "-spider_xmax_point", "1,0,0", "-interface", "xmax"] + MAT, 2, "-spider_xmax_point or -spider_xmax_node"),
+            # beams
+            ("beam without section properties", ["-mesh", BEAM, "-beams", "beam", "-beam_beam_Iy", "1e-9", "-beam_beam_Iz", "1e-9", "-beam_beam_J", "2e-9", "-fix", "root", "-cms_method", "modal"] + MAT, 2, "-beam_beam_A"),
+            ("beam Iy != Iz without orientation", ["-mesh", BEAM, "-beams", "beam", "-beam_beam_A", "1e-4", "-beam_beam_Iy", "2e-9", "-beam_beam_Iz", "1e-9", "-beam_beam_J", "2e-9", "-fix", "root", "-cms_method", "modal"] + MAT, 2, "-beam_beam_v"),
+            ("beam orientation along the axis", ["-mesh", BEAM, "-beams", "beam"] + SEC + ["-beam_beam_v", "1,0,0", "-fix", "root", "-cms_method", "modal"] + MAT, 2, "parallel to the element axis"),
+            ("beam group of 3-node lines", ["-mesh", SPG, "-beams", "xmax_edge", "-beam_xmax_edge_A", "1", "-beam_xmax_edge_Iy", "1", "-beam_xmax_edge_Iz", "1", "-beam_xmax_edge_J", "1", "-cms_method", "modal"] + MAT, 2, 'beam group "xmax_edge"'),
+            # point masses
+            ("point inertia on a solid node", ["-mesh", BAR, "-pointmass", "end_a", "-pointmass_end_a_m", "1", "-pointmass_end_a_inertia", "1,1,1,0,0,0", "-interface", "end_b"] + MAT, 2, 'point-mass group "end_a"'),
+            ("point mass on a dependent node", ["-mesh", SPG, "-spider", "xmax", "-pointmass", "xmax_edge", "-pointmass_xmax_edge_m", "1", "-interface", "xmax"] + MAT, 2, 'point-mass group "xmax_edge"'),
+            ("point mass without m", ["-mesh", BEAM, "-beams", "beam"] + SEC + ["-fix", "root", "-pointmass", "tip", "-cms_method", "modal"] + MAT, 2, "-pointmass_tip_m"),
+            ("point inertia not positive", ["-mesh", BEAM, "-beams", "beam"] + SEC + ["-fix", "root", "-pointmass", "tip", "-pointmass_tip_m", "1", "-pointmass_tip_inertia", "1,1,-1,0,0,0", "-cms_method", "modal"] + MAT, 2, "positive semi-definite"),
             ("output directory missing", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "2", "-output", os.path.join(tmp, "no", "dir", "x.h5")] + MAT, 2, "no/dir"),
         ]
         for name, args, code, needle in cases:

@@ -27,9 +27,13 @@ static PetscErrorCode CmsErrorHandler(MPI_Comm comm, int line, const char *fun, 
   if (p != PETSC_ERROR_INITIAL) return n;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
   MPI_Comm_size(PETSC_COMM_WORLD, &size);
-  if (size > 1) fprintf(stderr, "[%d] ", (int)rank);
-  if (mess && mess[0]) fprintf(stderr, "flexcms: error: %s\n", mess);
-  else fprintf(stderr, "flexcms: error %d in %s() at %s:%d\n", (int)n, fun, file, line);
+  {
+    char prefix[32] = "";
+    if (size > 1) snprintf(prefix, sizeof(prefix), "[%d] ", (int)rank);
+    /* one write per message so that ranks do not interleave within a line */
+    if (mess && mess[0]) fprintf(stderr, "%sflexcms: error: %s\n", prefix, mess);
+    else fprintf(stderr, "%sflexcms: error %d in %s() at %s:%d\n", prefix, (int)n, fun, file, line);
+  }
   fflush(stderr);
   return n;
 }
@@ -72,20 +76,60 @@ static PetscErrorCode CheckOutputDirectory(MPI_Comm comm, const char output[])
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode Run(PetscLogDouble t_start)
+/* The stages of a run on created objects; Run() destroys them whatever happens here. */
+static PetscErrorCode RunStages(CmsModel model, CmsReduction red, PetscLogDouble t_start, const char output[], const char matdir[], PetscBool wm, PetscBool strict, PetscBool summary)
 {
   MPI_Comm       comm = PETSC_COMM_WORLD;
   CmsTimer       timer;
-  CmsModel       model = NULL;
-  CmsReduction   red   = NULL;
   IS             is_b;
   Vec            w;
-  char           output[PETSC_MAX_PATH_LEN] = "", matdir[PETSC_MAX_PATH_LEN] = "";
-  PetscBool      strict = PETSC_FALSE, summary = PETSC_TRUE, help_only = PETSC_FALSE, wm = PETSC_FALSE;
   PetscLogDouble t_now;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(&timer, sizeof(timer)));
+  PetscCheck(output[0], comm, PETSC_ERR_USER_INPUT, "no result file: give -output file.h5");
+  PetscCall(CheckOutputDirectory(comm, output));
+
+  PetscCall(CmsModelSetUp(model, &timer));
+  PetscCall(CmsModelAssemble(model, &timer));
+  if (wm) PetscCall(CmsModelWriteMatrices(model, matdir));
+
+  PetscCall(CmsModelGetBoundaryIS(model, &is_b));
+  PetscCall(CmsModelGetSignWeights(model, &w));
+  PetscCall(CmsReductionSetOperators(red, model->K, model->M, is_b, w));
+  PetscCall(ISDestroy(&is_b));
+  PetscCall(VecDestroy(&w));
+  {
+    Mat       R;
+    PetscBool iscc;
+    PetscCall(PetscStrcmp(red->method, "cc", &iscc));
+    if (iscc) PetscCall(CmsModelGetRigidBodyModes(model, &R)); /* only Craig-Chang uses them */
+    else R = NULL;
+    PetscCall(CmsReductionSetRigidBodyModes(red, R));
+    PetscCall(MatDestroy(&R));
+  }
+  PetscCall(CmsReductionCompute(red, &timer));
+  PetscCall(CheckUnusedOptions(comm, strict));
+
+  PetscCall(CmsStagePush(&timer, CMS_STAGE_WRITE));
+  PetscCall(PetscTime(&t_now));
+  PetscCall(CmsOutputWrite(output, model, red, &timer, t_now - t_start));
+  PetscCall(CmsStagePop(&timer));
+  PetscCall(PetscTime(&t_now));
+  if (summary) PetscCall(CmsSummaryPrint(comm, model, red, &timer, t_now - t_start));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Run(PetscLogDouble t_start)
+{
+  MPI_Comm       comm  = PETSC_COMM_WORLD;
+  CmsModel       model = NULL;
+  CmsReduction   red   = NULL;
+  char           output[PETSC_MAX_PATH_LEN] = "", matdir[PETSC_MAX_PATH_LEN] = "";
+  PetscBool      strict = PETSC_FALSE, summary = PETSC_TRUE, help_only = PETSC_FALSE, wm = PETSC_FALSE;
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
   PetscCall(CmsStagesRegister());
   PetscCall(PetscOptionsHasHelp(NULL, &help_only));
   PetscCall(CmsProgressSetFromOptions(comm));
@@ -98,46 +142,15 @@ static PetscErrorCode Run(PetscLogDouble t_start)
   PetscOptionsEnd();
 
   PetscCall(CmsModelCreate(comm, &model));
-  PetscCall(CmsModelSetFromOptions(model));
   PetscCall(CmsReductionCreate(comm, &red));
-  PetscCall(CmsReductionSetFromOptions(red));
-  if (help_only) {
-    PetscCall(CmsReductionDestroy(&red));
-    PetscCall(CmsModelDestroy(&model));
-    PetscFunctionReturn(0);
-  }
-  PetscCheck(output[0], comm, PETSC_ERR_USER_INPUT, "no result file: give -output file.h5");
-  PetscCall(CheckOutputDirectory(comm, output));
-
-  PetscCall(CmsModelSetUp(model, &timer));
-  PetscCall(CmsModelAssemble(model, &timer));
-  if (wm) PetscCall(CmsModelWriteMatrices(model, matdir));
-
-  PetscCall(CmsModelGetBoundaryIS(model, &is_b));
-  PetscCall(CmsModelGetSignWeights(model, &w));
-  PetscCall(CmsReductionSetOperators(red, model->K, model->M, is_b, w));
-  {
-    Mat       R;
-    PetscBool iscc;
-    PetscCall(PetscStrcmp(red->method, "cc", &iscc));
-    if (iscc) PetscCall(CmsModelGetRigidBodyModes(model, &R)); /* only Craig-Chang uses them */
-    else R = NULL;
-    PetscCall(CmsReductionSetRigidBodyModes(red, R));
-    PetscCall(MatDestroy(&R));
-  }
-  PetscCall(ISDestroy(&is_b));
-  PetscCall(VecDestroy(&w));
-  PetscCall(CmsReductionCompute(red, &timer));
-  PetscCall(CheckUnusedOptions(comm, strict));
-
-  PetscCall(CmsStagePush(&timer, CMS_STAGE_WRITE));
-  PetscCall(PetscTime(&t_now));
-  PetscCall(CmsOutputWrite(output, model, red, &timer, t_now - t_start));
-  PetscCall(CmsStagePop(&timer));
-  PetscCall(PetscTime(&t_now));
-  if (summary) PetscCall(CmsSummaryPrint(comm, model, red, &timer, t_now - t_start));
+  ierr = CmsModelSetFromOptions(model);
+  if (!ierr) ierr = CmsReductionSetFromOptions(red);
+  if (!ierr) ierr = CmsInvariantsSetFromOptions(comm);
+  if (!ierr && !help_only) ierr = RunStages(model, red, t_start, output, matdir, wm, strict, summary);
+  /* objects are released on success and on failure alike */
   PetscCall(CmsReductionDestroy(&red));
   PetscCall(CmsModelDestroy(&model));
+  PetscCall(ierr);
   PetscFunctionReturn(0);
 }
 
@@ -163,9 +176,11 @@ int main(int argc, char **argv)
     fprintf(stderr, "flexcms: failed (exit code %d: %s)\n", code, code == CMS_EXIT_INPUT ? "bad input" : code == CMS_EXIT_NUMERICAL ? "numerical failure" : code == CMS_EXIT_IO ? "output not written" : "internal error");
     fflush(stderr);
     if (size > 1) MPI_Abort(PETSC_COMM_WORLD, code);
+    (void)PetscPopErrorHandler();
     (void)SlepcFinalize();
     return code;
   }
+  (void)PetscPopErrorHandler();
   ierr = SlepcFinalize();
   return ierr ? CMS_EXIT_INTERNAL : CMS_EXIT_OK;
 }

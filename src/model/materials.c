@@ -47,7 +47,7 @@ PetscErrorCode CmsMaterialsSetFromOptions(CmsModel model)
       PetscCall(PetscStrncpy(model->mat_name[g], "elements outside any volume group", CMS_NAME_LEN));
       continue;
     }
-    PetscCall(PetscSNPrintf(model->mat_name[g], CMS_NAME_LEN, "volume group \"%s\"", model->group_name[g]));
+    PetscCall(PetscSNPrintf(model->mat_name[g], CMS_NAME_LEN, "%s group \"%s\"", model->group_dim[g] == 1 ? "beam" : "volume", model->group_name[g]));
     if (model->group_dim[g] != 3 && model->group_dim[g] != 1) continue;
     {
       char        oname[CMS_NAME_LEN], opt[CMS_NAME_LEN + 32];

@@ -1,5 +1,6 @@
 /* The distributed model: options, set-up on the mesh rank, distribution of nodes and elements. */
 #include "flexcms.h"
+#include <petscblaslapack.h>
 
 PetscErrorCode CmsModelCreate(MPI_Comm comm, CmsModel *model)
 {
@@ -154,6 +155,23 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
       for (PetscInt d = 0; d < 3; d++) xyz[3 * sp_node[s] + d] = sp->x[d];
     } else
       for (PetscInt d = 0; d < 3; d++) sp->x[d] = mesh->coords[3 * sp_node[s] + d];
+    /* RBE2: the dependents must determine all three rotations of the spider node: some
+       dependent has rotations itself (a beam node), or the translational ones are not all on
+       one line through the spider point */
+    PetscBool rot_dep = PETSC_FALSE;
+    for (PetscInt k = 0; k < grp->nnodes; k++) rot_dep = (PetscBool)(rot_dep || ncomp[grp->nodes[k]] == 6);
+    if (!rot_dep) {
+      PetscReal J[9] = {0}, w[3], work[16];
+      PetscBLASInt three = 3, lwork = 16, info;
+      for (PetscInt k = 0; k < grp->nnodes; k++) {
+        const PetscReal *xn = &mesh->coords[3 * grp->nodes[k]];
+        PetscReal        r[3] = {xn[0] - sp->x[0], xn[1] - sp->x[1], xn[2] - sp->x[2]}, rr = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+        for (PetscInt i = 0; i < 3; i++)
+          for (PetscInt j = 0; j < 3; j++) J[3 * i + j] += (i == j ? rr : 0) - r[i] * r[j];
+      }
+      LAPACKsyev_("N", "U", &three, J, &three, w, work, &lwork, &info);
+      PetscCheck(!info && w[0] > 1e-10 * w[2] && w[2] > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "spider \"%s\": its %" PetscInt_FMT " node(s) are collinear with the spider point, so a rotation of the spider is not determined; use a group that spans a surface, or move the point (-spider_%s_point)", sp->group, grp->nnodes, sp->group);
+    }
     sp->node_id             = ids[sp_node[s]];
     ncomp[sp_node[s]]       = 6;
     attach[sp_node[s]]      = s;
@@ -249,6 +267,11 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
       continue;
     }
     PetscCheck(mesh->groups[g].nnodes > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "%s group \"%s\" has no node of the model", is_fix ? "-fix" : "-interface", name);
+    if (is_fix) { /* every requested component must exist on some node of the group */
+      PetscInt have = 0;
+      for (PetscInt k = 0; k < mesh->groups[g].nnodes; k++) have |= (1 << ncomp[mesh->groups[g].nodes[k]]) - 1;
+      PetscCheck(model->supports[i].mask == (1 << CMS_MAX_COMP) - 1 || !(model->supports[i].mask & ~have), PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "-fix %s: the group's nodes have no rotational DOF (solid nodes have ux, uy, uz only; tie them to a spider to fix rotations)", name);
+    }
     for (PetscInt k = 0; k < mesh->groups[g].nnodes; k++) {
       PetscInt n = mesh->groups[g].nodes[k];
       PetscCheck(dep[n] < 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "%s group \"%s\": node %" PetscInt_FMT " depends on spider \"%s\"; name the spider's group to %s its node", is_fix ? "-fix" : "-interface", name, ids[n], model->spiders[dep[n]].group, is_fix ? "fix" : "use");
@@ -521,8 +544,10 @@ PetscErrorCode CmsModelSetUp(CmsModel model, CmsTimer *timer)
   PetscCall(CmsStagePop(timer));
 
   PetscCall(BroadcastGroups(model, &mesh));
-  PetscCall(CmsDofMapCheckGroups(model));
-  PetscCall(CmsMaterialsSetFromOptions(model));
+  ierr = CmsDofMapCheckGroups(model);
+  if (!ierr) ierr = CmsMaterialsSetFromOptions(model);
+  if (ierr && rank == 0) PetscCall(CmsMeshDestroy(&mesh));
+  PetscCall(ierr);
   for (PetscInt b = 0; b < model->nbeamgroups; b++) {
     model->beamgroups[b].mat = model->nmat - 1;
     for (PetscInt g = 0; g < model->ngroups; g++) {
@@ -532,9 +557,12 @@ PetscErrorCode CmsModelSetUp(CmsModel model, CmsTimer *timer)
     }
   }
 
-  if (rank == 0) ierr = RootBuildPackets(model, &mesh, size, &P, timer);
+  if (rank == 0) {
+    ierr = RootBuildPackets(model, &mesh, size, &P, timer);
+    PetscCall(CmsMeshDestroy(&mesh));
+    if (ierr) PetscCall(RootPacketsDestroy(&P));
+  }
   PetscCall(RootStatus(model->comm, ierr, "setting up the model"));
-  if (rank == 0) PetscCall(CmsMeshDestroy(&mesh));
 
   PetscCall(CmsStagePush(timer, CMS_STAGE_PARTITION));
   PetscCallMPI(MPI_Bcast(P.globals, 8, MPIU_INT, 0, model->comm));

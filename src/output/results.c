@@ -218,6 +218,7 @@ static PetscErrorCode WriteAll(CmsH5 h5, CmsModel model, CmsReduction red, const
     PetscCall(WriteBoundaryDofs(h5, model, red));
   }
   PetscCall(PetscFree3(freq, en, kinds));
+  PetscCall(CmsInvariantsWrite(h5, model, red));
   PetscFunctionReturn(0);
 }
 

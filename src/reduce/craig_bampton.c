@@ -45,7 +45,17 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
   PetscCall(CmsStagePush(timer, CMS_STAGE_EIGEN));
   PetscCall(PetscMemzero(&eig, sizeof(eig)));
   if (nm > 0) {
-    PetscCall(CmsEigenSolve(&f, Mii, 0.0, nm, 0, NULL, "fixed_", &eig));
+    PetscErrorCode ierr = CmsEigenSolve(&f, Mii, 0.0, nm, 0, NULL, "fixed_", &eig);
+    if (ierr) { /* release everything before reporting */
+      PetscCall(MatDestroy(&Psi));
+      PetscCall(CmsFactorDestroy(&f));
+      PetscCall(MatDestroy(&Kii));
+      PetscCall(MatDestroy(&Mii));
+      PetscCall(MatDestroy(&Kib));
+      PetscCall(ISDestroy(&is_i));
+      PetscCall(CmsStagePop(timer));
+    }
+    PetscCall(ierr);
     if (red->sign_w) PetscCall(VecGetSubVector(red->sign_w, is_i, &wi));
     PetscCall(CmsBasisFixSigns(eig.V, wi, NULL));
     if (wi) PetscCall(VecRestoreSubVector(red->sign_w, is_i, &wi));

@@ -186,22 +186,42 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   PetscCall(CmsFactorMatSolve(&f, F, Y, red->block_size, "attachment modes"));
   PetscCall(ProjectOutRigid(Y, Phir, MPhir, nrig));
   MY = NULL;
-  for (its = 1; its <= 100; its++) {
-    PetscReal ny, prev = diff;
-    PetscCall(MatMatMult(red->M, Y, MY ? MAT_REUSE_MATRIX : MAT_INITIAL_MATRIX, PETSC_DEFAULT, &MY));
-    PetscCall(MatAYPX(MY, -sigma, F, SAME_NONZERO_PATTERN)); /* MY <- F - sigma M Y */
-    PetscCall(CmsFactorMatSolve(&f, MY, Ynew, red->block_size, NULL));
-    PetscCall(ProjectOutRigid(Ynew, Phir, MPhir, nrig));
-    PetscCall(MatAXPY(Y, -1.0, Ynew, SAME_NONZERO_PATTERN));
-    PetscCall(MatNorm(Y, NORM_FROBENIUS, &diff));
-    PetscCall(MatNorm(Ynew, NORM_FROBENIUS, &ny));
-    PetscCall(MatCopy(Ynew, Y, SAME_NONZERO_PATTERN));
-    diff /= ny;
-    if (diff < 1e-14) break;
-    /* no contraction: K has a null direction beyond the rigid modes (a mechanism) */
-    PetscCheck(its < 4 || diff < 0.9 * prev, comm, PETSC_ERR_USER_INPUT, "cc: the part has zero-energy deformation modes besides its %" PetscInt_FMT " rigid-body modes (a mechanism, e.g. pieces joined by a single node or edge, or loose elements): the residual flexibility does not exist; fix the mesh or use -cms_method cb", nrig);
+  {
+    PetscBool mechanism = PETSC_FALSE;
+    for (its = 1; its <= 100; its++) {
+      PetscReal ny, prev = diff;
+      PetscCall(MatMatMult(red->M, Y, MY ? MAT_REUSE_MATRIX : MAT_INITIAL_MATRIX, PETSC_DEFAULT, &MY));
+      PetscCall(MatAYPX(MY, -sigma, F, SAME_NONZERO_PATTERN)); /* MY <- F - sigma M Y */
+      PetscCall(CmsFactorMatSolve(&f, MY, Ynew, red->block_size, NULL));
+      PetscCall(ProjectOutRigid(Ynew, Phir, MPhir, nrig));
+      PetscCall(MatAXPY(Y, -1.0, Ynew, SAME_NONZERO_PATTERN));
+      PetscCall(MatNorm(Y, NORM_FROBENIUS, &diff));
+      PetscCall(MatNorm(Ynew, NORM_FROBENIUS, &ny));
+      PetscCall(MatCopy(Ynew, Y, SAME_NONZERO_PATTERN));
+      diff /= ny;
+      if (diff < 1e-14) break;
+      /* no contraction: K has a null direction beyond the rigid modes (a mechanism) */
+      if (its >= 4 && diff >= 0.9 * prev) {
+        mechanism = PETSC_TRUE;
+        break;
+      }
+    }
+    if (mechanism || diff >= 1e-10) { /* release everything before reporting */
+      for (PetscInt j = 0; j < nrig; j++) PetscCall(VecDestroy(&defl[j]));
+      PetscCall(PetscFree(defl));
+      PetscCall(MatDestroy(&MY));
+      PetscCall(MatDestroy(&Y));
+      PetscCall(MatDestroy(&Ynew));
+      PetscCall(MatDestroy(&F));
+      PetscCall(MatDestroy(&Phir));
+      PetscCall(MatDestroy(&MPhir));
+      PetscCall(CmsFactorDestroy(&f));
+      PetscCall(MatDestroy(&A));
+      PetscCall(CmsStagePop(timer));
+    }
+    PetscCheck(!mechanism, comm, PETSC_ERR_USER_INPUT, "cc: the part has zero-energy deformation modes besides its %" PetscInt_FMT " rigid-body modes (a mechanism, e.g. pieces joined by a single node or edge, or loose elements): the residual flexibility does not exist; fix the mesh or use -cms_method cb", nrig);
+    PetscCheck(diff < 1e-10, comm, PETSC_ERR_NOT_CONVERGED, "cc: the deflated flexibility iteration did not converge (relative change %g after %" PetscInt_FMT " iterations): the shift is too large for this part; lower -cms_shift_rel", (double)diff, its);
   }
-  PetscCheck(diff < 1e-10, comm, PETSC_ERR_NOT_CONVERGED, "cc: the deflated flexibility iteration did not converge (relative change %g after %" PetscInt_FMT " iterations): the shift is too large for this part; lower -cms_shift_rel", (double)diff, its);
   red->attach_its = its;
   PetscCall(CmsProgress(comm, "attachment modes: flexibility converged in %" PetscInt_FMT " iterations (relative change %.1e)", its, (double)diff));
   PetscCall(CmsStagePop(timer));

@@ -40,7 +40,7 @@ static PetscErrorCode AllocFinal(CmsReduction red, PetscInt nf)
 PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
 {
   PetscInt           nr = red->nr, nf = 0, m, ldt;
-  PetscReal         *d, *Ms, *s, *W, *KW, *Kw, *lam, smax = 0, lmax = 0, lcut = 0, rtol2, *flip;
+  PetscReal         *d, *Ms, *s, *W, *KW, *Kw, *lam, smax = 0, lmax = 0, lcut = 0, rtol2, *flip, cond;
   const PetscScalar *t;
   PetscScalar       *phi;
 
@@ -66,11 +66,42 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
   red->ndependent = nr - nf;
   if (red->ndependent) PetscCall(CmsProgress(red->comm, "orthonormalization: %" PetscInt_FMT " dependent direction(s) of the raw basis removed (reduced mass singular to %g)", red->ndependent, (double)red->dependent_tol));
   PetscCheck(nf > 0, red->comm, PETSC_ERR_NOT_CONVERGED, "orthonormalization: the reduced mass matrix is zero");
+  {
+    PetscReal smin = smax;
+    for (PetscInt j = 0; j < nr; j++)
+      if (s[j] > red->dependent_tol * smax) smin = PetscMin(smin, s[j]);
+    cond = smax / smin;
+  }
+  PetscCall(PetscInfo(NULL, "orthonormalization: condition number of the scaled reduced mass %g (%s)\n", (double)cond, cond <= red->ortho_cond ? "reduced-level" : "two passes at the full level"));
+  PetscCall(MatGetLocalSize(red->T, &m, NULL));
+  if (cond <= red->ortho_cond) {
+    /* well-conditioned reduced mass: Q = W Z from the eigenvectors Z of W^T Khat W is
+       M-orthonormal to about u cond(Mhat); Phi = T Q */
+    PetscCall(CmsGemm("N", nr, nf, nr, red->Khat, nr, W, nr, KW, nr));
+    PetscCall(PetscMalloc1(nf * nf, &Kw));
+    PetscCall(CmsGemm("T", nf, nf, nr, W, nr, KW, nr, Kw, nf));
+    for (PetscInt j = 0; j < nf; j++)
+      for (PetscInt i = j + 1; i < nf; i++) Kw[i + j * nf] = Kw[j + i * nf] = 0.5 * (Kw[i + j * nf] + Kw[j + i * nf]);
+    PetscCall(DenseSymEig(nf, Kw, lam));
+    PetscCall(PetscFree(red->Q));
+    PetscCall(PetscMalloc1(nr * nf, &red->Q));
+    PetscCall(CmsGemm("N", nr, nf, nf, W, nr, Kw, nf, red->Q, nr));
+    PetscCall(MatDestroy(&red->Phi));
+    PetscCall(MatCreateDense(red->comm, m, PETSC_DECIDE, PETSC_DETERMINE, nf, NULL, &red->Phi));
+    PetscCall(PetscObjectSetName((PetscObject)red->Phi, "modes"));
+    PetscCall(MatDenseGetLDA(red->T, &ldt));
+    PetscCall(MatDenseGetArrayRead(red->T, &t));
+    PetscCall(MatDenseGetArrayWrite(red->Phi, &phi));
+    PetscCall(CmsGemm("N", m, nf, nr, t, ldt, red->Q, nr, phi, m));
+    PetscCall(MatDenseRestoreArrayWrite(red->Phi, &phi));
+    PetscCall(MatDenseRestoreArrayRead(red->T, &t));
+    PetscCall(MatAssemblyBegin(red->Phi, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(red->Phi, MAT_FINAL_ASSEMBLY));
+  } else {
   /* Two passes at the full level ("twice is enough"): Phi1 = T W is M-orthonormal only to
      u cond(Mhat), but G = Phi1^T M Phi1 measured on the full vectors is accurate, so
      Phi2 = Phi1 G^{-1/2} is M-orthonormal to round-off. The Rayleigh-Ritz step on
      Phi2^T K Phi2 then gives the eigenvectors Z: Phi = Phi2 Z, Q = W G^{-1/2} Z. */
-  PetscCall(MatGetLocalSize(red->T, &m, NULL));
   {
     Mat        Phi1, Phi2, AP;
     PetscReal *G, *g, *W2, *WW2;
@@ -114,6 +145,7 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
     PetscCall(CmsGemm("N", nr, nf, nf, WW2, nr, Kw, nf, red->Q, nr));
     PetscCall(PetscFree4(G, g, W2, WW2));
   }
+  }
   PetscCall(PetscMalloc1(nf, &flip));
   PetscCall(CmsBasisFixSigns(red->Phi, red->sign_w, flip));
   for (PetscInt j = 0; j < nf; j++)
@@ -132,7 +164,8 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
     if (red->raw_kind[j] == CMS_RAW_NORMAL) lcut = PetscMax(lcut, red->raw_lambda[j]);
   if (red->nb == 0) lcut = PETSC_MAX_REAL;
   for (PetscInt j = 0; j < nf; j++) {
-    PetscCheck(lam[j] >= -rtol2, red->comm, PETSC_ERR_NOT_CONVERGED, "orthonormalization: eigenvalue %g of mode %" PetscInt_FMT " is negative beyond round-off (raw basis ill-conditioned)", (double)lam[j], j + 1);
+    /* rigid eigenvalues carry the eigensolver's absolute error, of the order of tol |sigma| */
+    PetscCheck(lam[j] >= -PetscMax(rtol2, 1e-6 * PetscAbsReal(red->shift)), red->comm, PETSC_ERR_NOT_CONVERGED, "orthonormalization: eigenvalue %g of mode %" PetscInt_FMT " is negative beyond round-off (raw basis ill-conditioned)", (double)lam[j], j + 1);
     red->lambda[j]    = lam[j];
     red->gen_mass[j]  = 1.0;
     red->gen_stiff[j] = lam[j];

@@ -15,12 +15,21 @@ PetscErrorCode CmsReductionRegister(const char name[], PetscErrorCode (*create)(
   PetscFunctionReturn(0);
 }
 
+static PetscErrorCode CmsReductionFinalizePackage(void)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFunctionListDestroy(&CmsReductionList));
+  CmsReductionRegistered = PETSC_FALSE;
+  PetscFunctionReturn(0);
+}
+
 /* Adding a method is adding a file and one line here. */
 PetscErrorCode CmsReductionRegisterAll(void)
 {
   PetscFunctionBeginUser;
   if (CmsReductionRegistered) PetscFunctionReturn(0);
   CmsReductionRegistered = PETSC_TRUE;
+  PetscCall(PetscRegisterFinalize(CmsReductionFinalizePackage));
   PetscCall(CmsReductionRegister("cb", CmsReductionCreate_CB));
   PetscCall(CmsReductionRegister("modal", CmsReductionCreate_Modal));
   PetscCall(CmsReductionRegister("cc", CmsReductionCreate_CC));
@@ -40,6 +49,7 @@ PetscErrorCode CmsReductionCreate(MPI_Comm comm, CmsReduction *red)
   r->orthonormalize = PETSC_TRUE;
   r->rigid_tol      = 1e-5;
   r->dependent_tol  = 1e-10;
+  r->ortho_cond     = 1e4;
   r->shift_rel      = 1e-8;
   r->max_rigid      = 6;
   r->rigid_check_tol = 1e-8;
@@ -103,6 +113,7 @@ PetscErrorCode CmsReductionSetFromOptions(CmsReduction red)
   PetscCall(PetscOptionsReal("-cms_rigid_tol", "A mode is rigid if its frequency is at most this times the highest frequency of the reduced model", NULL, red->rigid_tol, &red->rigid_tol, NULL));
   PetscCall(PetscOptionsInt("-cms_max_rigid", "Most zero-frequency modes accepted; more is a mechanism and an error", NULL, red->max_rigid, &red->max_rigid, NULL));
   PetscCall(PetscOptionsReal("-cms_dependent_tol", "Reduced-mass directions below this (relative, after diagonal scaling) are dependent and removed", NULL, red->dependent_tol, &red->dependent_tol, NULL));
+  PetscCall(PetscOptionsReal("-cms_ortho_cond", "Orthonormalize in two passes on the full vectors (exact to round-off, O(n nr^2)) when the scaled reduced mass is worse conditioned than this", NULL, red->ortho_cond, &red->ortho_cond, NULL));
   PetscCall(PetscOptionsReal("-cms_shift_rel", "modal: shift sigma = -shift_rel * mean(diag K / diag M) of the factorization K - sigma M", NULL, red->shift_rel, &red->shift_rel, NULL));
   PetscCall(PetscOptionsReal("-cms_rigid_check_tol", "cc: a geometric rigid motion is accepted if ||K phi|| <= tol ||K|| ||phi||", NULL, red->rigid_check_tol, &red->rigid_check_tol, NULL));
   PetscCall(PetscOptionsBool("-cms_check", "A posteriori check: full-model residual of every final mode and orthogonality", NULL, red->check, &red->check, NULL));

@@ -97,6 +97,7 @@ PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev,
   PetscCheck(f->nfactor == 1, comm, PETSC_ERR_PLIB, "the eigensolver refactored the shared matrix (%" PetscInt_FMT " factorizations)", f->nfactor);
   PetscCall(EPSGetConverged(eps, &nconv));
   PetscCall(EPSGetIterationNumber(eps, &res->its));
+  if (nconv < nev) PetscCall(EPSDestroy(&eps));
   PetscCheck(nconv >= nev, comm, PETSC_ERR_NOT_CONVERGED, "eigensolver %s: only %" PetscInt_FMT " of %" PetscInt_FMT " modes converged in %" PetscInt_FMT " restarts (raise -%seps_max_it or -%seps_ncv)", prefix, nconv, nev, res->its, prefix, prefix);
 
   res->nconv = nev;

@@ -24,6 +24,15 @@ PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], CmsTimer *timer, CmsF
   PetscCall(PCSetType(pc, PCCHOLESKY));
   PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
   PetscCall(KSPSetErrorIfNotConverged(f->ksp, PETSC_TRUE));
+  /* default ordering: PORD (ICNTL(7) = 4), the least fill and fastest factorization among the
+     orderings of Debian's MUMPS on the benchmark part (bench/README.md); an option overrides it */
+  {
+    char      opt[256];
+    PetscBool set;
+    PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%smat_mumps_icntl_7", prefix));
+    PetscCall(PetscOptionsHasName(NULL, NULL, opt, &set));
+    if (!set) PetscCall(PetscOptionsSetValue(NULL, opt, "4"));
+  }
   PetscCall(KSPSetFromOptions(f->ksp));
   PetscCall(PetscTime(&t0));
   PetscCall(KSPSetUp(f->ksp));

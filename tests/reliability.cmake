@@ -1,0 +1,9 @@
+# Reliability: malformed meshes end to end (fuzzing, fixed seed), interrupted runs (SIGTERM,
+# SIGINT, SIGKILL) keep the previous result intact, no leaks (PETSc -malloc_dump) and no invalid
+# memory accesses (valgrind, if installed). Each uses up to 2 cores (serial runs in parallel, or
+# mpiexec -n 2); about 1.5, 1 and 0.5 minutes on 2 shared cores.
+cms_py_test(NAME reliability_fuzz SCRIPT test_fuzz.py ARGS --cases 300 --mpi-cases 20 --seed 20240611)
+cms_py_test(NAME reliability_interrupt SCRIPT test_interrupt.py)
+cms_py_test(NAME reliability_leaks SCRIPT test_leaks.py)
+# timing-sensitive (signals at fixed times) and mpiexec -n 2: keep 2 cores for each
+set_tests_properties(reliability_fuzz reliability_interrupt reliability_leaks PROPERTIES PROCESSORS 2 TIMEOUT 600)

@@ -1,0 +1,131 @@
+#!/usr/bin/env python3
+"""Inertia invariants: I1, I2/I1 and I7 against the analytic mass, centre and inertia tensor of a
+block and a cylinder; I6 = identity for the orthonormal basis; I3 = I4 = 0 for the elastic
+free-free modes (M-orthogonal to the rigid modes); the lumped convention keeps I1 and I2;
+invariants unchanged between 1 and 2 ranks; the selection option writes only what is asked."""
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+import h5py
+import numpy as np
+
+EXE = os.environ.get("FLEXCMS", "flexcms")
+MESHES = os.environ.get("FLEXCMS_MESHES", os.path.join(os.path.dirname(__file__), "..", "meshes"))
+NP = int(sys.argv[sys.argv.index("--np") + 1]) if "--np" in sys.argv else 1
+RHO = 8000.0
+MAT = ["-material_E", "2e11", "-material_nu", "0.3", "-material_rho", str(RHO), "-cms_progress", "0"]
+failures = []
+
+
+def check(name, ok, detail):
+    print(f"{'ok  ' if ok else 'FAIL'} {name}: {detail}")
+    if not ok:
+        failures.append(name)
+
+
+def run(tmp, tag, args, np_=None):
+    out = os.path.join(tmp, tag + ".h5")
+    cmd = ["mpiexec", "--oversubscribe", "-n", str(np_ or NP), EXE, "-output", out] + MAT + args
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    h = h5py.File(out, "r")
+    inv = {k: h["/invariants/" + k][()] for k in h["/invariants"].keys()}
+    kind = np.array([k.decode() for k in h["/modes/kind"][()]])
+    return inv, kind, h
+
+
+def rel(a, b):
+    return float(np.max(np.abs(np.asarray(a) - np.asarray(b))) / max(np.max(np.abs(b)), 1e-300))
+
+
+def read_petsc_aij(path):
+    with open(path, "rb") as f:
+        cid, m, n, nz = np.frombuffer(f.read(16), ">i4")
+        rl = np.frombuffer(f.read(4 * m), ">i4")
+        cols = np.frombuffer(f.read(4 * nz), ">i4")
+        vals = np.frombuffer(f.read(8 * nz), ">f8")
+    A = np.zeros((m, n))
+    A[np.repeat(np.arange(m), rl), cols] = vals
+    return A
+
+
+def cross_invariants(h, M):
+    """I5, I8, I9 straight from their definitions with the consistent mass: sums over nodes of
+    phi_k x (M phi_l), s~ (M phi_l)~ and phi_k~ (M phi_l)~ (an independent computation)."""
+    eq, S, node, comp = h["/dofs/equation"][()], h["/modes/shapes"][()], h["/dofs/node"][()], h["/dofs/component"][()]
+    X, ids = h["/mesh/coordinates"][()], h["/mesh/node_ids"][()]
+    nm, n = S.shape[0], M.shape[0]
+    Phi = np.zeros((n, nm))
+    Phi[eq[eq >= 0]] = S[:, eq >= 0].T
+    MP = M @ Phi
+    idx = {i: k for k, i in enumerate(ids)}
+    P, Q = np.zeros((len(ids), 3, nm)), np.zeros((len(ids), 3, nm))
+    for d in np.where((eq >= 0) & (comp < 3))[0]:
+        P[idx[node[d]], comp[d]] = Phi[eq[d]]
+        Q[idx[node[d]], comp[d]] = MP[eq[d]]
+    I5, I8, I9 = np.zeros((3, nm, nm)), np.zeros((3, 3, nm)), np.zeros((3, 3, nm, nm))
+    for a in range(len(ids)):
+        I5 += np.cross(P[a].T[:, None, :], Q[a].T[None, :, :]).transpose(2, 0, 1)
+        for i in range(3):
+            for j in range(3):
+                I9[i, j] += np.outer(P[a][j], Q[a][i]) - (i == j) * (P[a].T @ Q[a])
+                I8[i, j] += X[a][j] * Q[a][i] - (i == j) * (X[a] @ Q[a])
+    return I5, I8, I9.reshape(9, nm, nm)
+
+
+def main():
+    with tempfile.TemporaryDirectory() as tmp:
+        # unit block [0,1]^3 (hex20: geometry exact)
+        inv, kind, h = run(tmp, "cube", ["-mesh", os.path.join(MESHES, "cube_hex20.msh"), "-cms_method", "modal", "-cms_nmodes", "12"])
+        m = RHO
+        J = RHO * np.array([[2 / 3, -1 / 4, -1 / 4], [-1 / 4, 2 / 3, -1 / 4], [-1 / 4, -1 / 4, 2 / 3]])
+        check("block I1 = rho V", abs(inv["I1"][0] / m - 1) < 1e-12, f"{inv['I1'][0]:.12g} vs {m:.12g}")
+        check("block I2/I1 = centre", rel(inv["I2"] / inv["I1"][0], [0.5, 0.5, 0.5]) < 1e-12, f"{inv['I2'] / inv['I1'][0]}")
+        check("block I7 = inertia tensor about the origin", rel(inv["I7"], J) < 1e-12, f"rel err {rel(inv['I7'], J):.1e}")
+        n = len(kind)
+        check("block I6 = identity", rel(inv["I6"], np.eye(n)) < 1e-10, f"max |I6 - I| {np.max(np.abs(inv['I6'] - np.eye(n))):.1e}")
+        el = kind != "rigid"
+        s3 = np.max(np.abs(inv["I3"][:, el])) / math.sqrt(m)
+        s4 = np.max(np.abs(inv["I4"][:, el])) / math.sqrt(m)
+        check("block I3 = I4 = 0 for elastic modes", s3 < 1e-9 and s4 < 1e-9, f"|I3|/sqrt(m) {s3:.1e}, |I4|/(sqrt(m) L) {s4:.1e}")
+        check("all nine written by default", sorted(inv) == [f"I{i}" for i in range(1, 10)], f"{sorted(inv)}")
+        # I5, I8, I9 against their definitions, evaluated here from the exported mass matrix
+        mdir = os.path.join(tmp, "mats")
+        inv, kind, h = run(tmp, "cubem", ["-mesh", os.path.join(MESHES, "cube_hex20.msh"), "-cms_method", "modal", "-cms_nmodes", "8", "-write_matrices", mdir], 1)
+        I5, I8, I9 = cross_invariants(h, read_petsc_aij(os.path.join(mdir, "M.petsc")))
+        e = max(rel(inv["I5"], I5), rel(inv["I8"], I8), rel(inv["I9"], I9))
+        check("I5, I8, I9 = their definitions with the consistent mass", e < 1e-12, f"max rel err {e:.1e}")
+        # cylinder R = 0.1, L = 0.5 along z from 0 (curved tet10: geometry converges at O(h^3))
+        R, L = 0.1, 0.5
+        inv, kind, h = run(tmp, "cyl", ["-mesh", os.path.join(MESHES, "cylinder_tet10.msh"), "-cms_method", "modal", "-cms_nmodes", "8"])
+        m = RHO * math.pi * R * R * L
+        Jc = np.diag([m * (R * R / 4 + L * L / 3), m * (R * R / 4 + L * L / 3), m * R * R / 2])
+        check("cylinder I1", abs(inv["I1"][0] / m - 1) < 1e-4, f"rel err {inv['I1'][0] / m - 1:.1e} (1e-4: curved boundary approximation)")
+        dc = np.max(np.abs(inv["I2"] / inv["I1"][0] - [0, 0, L / 2])) / L
+        check("cylinder I2/I1", dc < 1e-6, f"{inv['I2'] / inv['I1'][0]}, |error|/L {dc:.1e} (1e-6: unstructured mesh)")
+        check("cylinder I7", rel(inv["I7"], Jc) < 2e-4, f"rel err {rel(inv['I7'], Jc):.1e} (2e-4)")
+        # lumped convention: same mass and first moment
+        invl, _, _ = run(tmp, "cyll", ["-mesh", os.path.join(MESHES, "cylinder_tet10.msh"), "-cms_method", "modal", "-cms_nmodes", "8", "-invariants_mass", "lumped", "-invariants", "rigid"])
+        check("lumped keeps I1, I2", abs(invl["I1"][0] / inv["I1"][0] - 1) < 1e-12 and rel(invl["I2"], inv["I2"]) < 1e-10, f"I1 {invl['I1'][0]:.10g} vs {inv['I1'][0]:.10g}")
+        check("rigid selection writes I1, I2, I7 only", sorted(invl) == ["I1", "I2", "I7"], f"{sorted(invl)}")
+        # 1 vs 2 ranks on a Craig-Bampton model with spiders
+        args = ["-mesh", os.path.join(MESHES, "bar_tet10.msh"), "-spider", "end_a,end_b", "-interface", "end_a,end_b", "-cms_method", "cb", "-cms_nmodes", "6"]
+        a, ka, _ = run(tmp, "p1", args, 1)
+        b, kb, _ = run(tmp, "p2", args, 2)
+        # the rigid modes span a degenerate (zero) eigenspace: their individual vectors are not
+        # unique, so the mode-dependent invariants are compared on the elastic modes
+        e = np.where(ka != "rigid")[0]
+        sub = {"I1": lambda x: x, "I2": lambda x: x, "I7": lambda x: x, "I3": lambda x: x[:, e], "I4": lambda x: x[:, e],
+               "I6": lambda x: x[np.ix_(e, e)], "I5": lambda x: x[:, e][:, :, e], "I8": lambda x: x[:, :, e], "I9": lambda x: x[:, e][:, :, e]}
+        # differences relative to the size of the whole invariant (I3, I4 of elastic modes are ~0)
+        worst = max(float(np.max(np.abs(sub[k](a[k]) - sub[k](b[k])))) / float(np.max(np.abs(b[k]))) for k in a)
+        check("invariants equal on 1 and 2 ranks", worst < 1e-8 and list(ka) == list(kb), f"max relative difference {worst:.1e} (elastic modes)")
+    print("all checks passed" if not failures else f"{len(failures)} checks failed")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
