@@ -202,6 +202,8 @@ PetscErrorCode CmsOrderingRegister(void);
 /* X = A^{-1} B for dense B, X (same layout), in blocks of at most block_size columns. */
 PetscErrorCode CmsFactorMatSolve(CmsFactor *f, Mat B, Mat X, PetscInt block_size, const char what[]);
 PetscErrorCode CmsFactorDestroy(CmsFactor *f);
+/* Number of eigenvalues of (A, B) below lambda, from the inertia of A - lambda B. */
+PetscErrorCode CmsSturmCount(Mat A, Mat B, PetscReal lambda, PetscInt *count);
 /* Name of the BLAS library the process runs on (from /proc/self/maps). */
 PetscErrorCode CmsBlasName(char name[], size_t len);
 
@@ -268,6 +270,10 @@ struct _n_CmsReduction {
   PetscReal shift_rel;     /* modal: shift sigma = -shift_rel * mean(diag K / diag M) */
   PetscInt  max_rigid;     /* more zero modes than this is a mechanism (error) */
   PetscBool check;         /* a posteriori full-model residuals of the final modes */
+  PetscReal fmax;          /* -cms_fmax: every normal mode below it (Hz); 0 = off */
+  PetscReal resid_tol;     /* normal modes whose eigensolver residual exceeds this fail the run */
+  PetscBool allow_unconverged; /* report failed residuals as a warning only */
+  PetscInt  sturm_count;   /* eigenvalues below (2 pi fmax)^2 by the Sturm count, -1 if not used */
   /* raw CMS basis (method output) */
   PetscInt   nb;       /* boundary DOF (constraint modes) */
   PetscInt   nr;       /* raw basis size */
@@ -307,6 +313,9 @@ PetscErrorCode CmsReductionSetFromOptions(CmsReduction red);
 /* Build the raw basis, project, orthonormalize (if on) and check. */
 PetscErrorCode CmsReductionCompute(CmsReduction red, CmsTimer *timer);
 PetscErrorCode CmsReductionDestroy(CmsReduction *red);
+/* Write Khat, Mhat, Q and the final basis Phi (PETSc binary, in this order) to DIR/reduced.petsc. */
+PetscErrorCode CmsReductionWriteBinary(CmsReduction red, const char dir[]);
+
 
 /* Building blocks shared by the methods. */
 PetscErrorCode CmsReductionProject(CmsReduction red);
@@ -317,6 +326,8 @@ PetscErrorCode CmsBasisFixSigns(Mat V, Vec w, PetscReal flip[]);
 PetscErrorCode CmsReductionAllocRaw(CmsReduction red, PetscInt nb, PetscInt nr);
 PetscErrorCode CmsReductionRecordRaw(CmsReduction red, PetscInt nb, PetscInt nr, PetscInt off, const CmsEigenResult *eig, const CmsFactor *f);
 PetscErrorCode CmsReductionFactorShifted(CmsReduction red, CmsTimer *timer, Mat *A, CmsFactor *f);
+PetscErrorCode CmsReductionModesBelowFmax(CmsReduction red, Mat A, Mat B, PetscInt nexclude, PetscInt *nmodes);
+PetscErrorCode CmsReductionCheckFmax(CmsReduction red, const CmsEigenResult *eig);
 PetscErrorCode CmsExclusiveScan(MPI_Comm comm, PetscInt n, PetscInt *start);
 void           CmsOptionName(const char name[], char out[], size_t len);
 PetscErrorCode CmsDenseLocalGram(Mat A, Mat B, PetscReal G[]);

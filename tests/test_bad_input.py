@@ -72,6 +72,8 @@ def main():
             ("bad group material", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-material_bar_E", "0"] + MAT, 2, "bar"),
             ("unknown method", ["-mesh", CANT, "-cms_method", "guyan"] + MAT, 2, "guyan"),
             ("cb without interface", ["-mesh", BAR, "-cms_method", "cb"] + MAT, 2, "-interface"),
+            ("modes fail the residual tolerance", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "4", "-cms_residual_tol", "1e-15"] + MAT, 3, "residual tolerance"),
+            ("negative -cms_fmax", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_fmax", "-5"] + MAT, 2, "-cms_fmax"),
             ("cc without interface", ["-mesh", BAR, "-cms_method", "cc"] + MAT, 2, "-interface"),
             ("cc more modes than DOF", ["-mesh", CANT, "-fix", "root", "-interface", "tip", "-cms_method", "cc", "-cms_nmodes", "100000"] + MAT, 2, "100000"),
             ("cc interface on fixed DOF", ["-mesh", CANT, "-fix", "root", "-interface", "root", "-cms_method", "cc"] + MAT, 2, "root"),

@@ -77,7 +77,7 @@ static PetscErrorCode CheckOutputDirectory(MPI_Comm comm, const char output[])
 }
 
 /* The stages of a run on created objects; Run() destroys them whatever happens here. */
-static PetscErrorCode RunStages(CmsModel model, CmsReduction red, PetscLogDouble t_start, const char output[], const char matdir[], PetscBool wm, PetscBool strict, PetscBool summary)
+static PetscErrorCode RunStages(CmsModel model, CmsReduction red, PetscLogDouble t_start, const char output[], const char matdir[], PetscBool wm, const char reddir[], PetscBool wr, PetscBool strict, PetscBool summary)
 {
   MPI_Comm       comm = PETSC_COMM_WORLD;
   CmsTimer       timer;
@@ -109,6 +109,7 @@ static PetscErrorCode RunStages(CmsModel model, CmsReduction red, PetscLogDouble
     PetscCall(MatDestroy(&R));
   }
   PetscCall(CmsReductionCompute(red, &timer));
+  if (wr) PetscCall(CmsReductionWriteBinary(red, reddir));
   PetscCall(CheckUnusedOptions(comm, strict));
 
   PetscCall(CmsStagePush(&timer, CMS_STAGE_WRITE));
@@ -125,8 +126,8 @@ static PetscErrorCode Run(PetscLogDouble t_start)
   MPI_Comm       comm  = PETSC_COMM_WORLD;
   CmsModel       model = NULL;
   CmsReduction   red   = NULL;
-  char           output[PETSC_MAX_PATH_LEN] = "", matdir[PETSC_MAX_PATH_LEN] = "";
-  PetscBool      strict = PETSC_FALSE, summary = PETSC_TRUE, help_only = PETSC_FALSE, wm = PETSC_FALSE;
+  char           output[PETSC_MAX_PATH_LEN] = "", matdir[PETSC_MAX_PATH_LEN] = "", reddir[PETSC_MAX_PATH_LEN] = "";
+  PetscBool      strict = PETSC_FALSE, summary = PETSC_TRUE, help_only = PETSC_FALSE, wm = PETSC_FALSE, wr = PETSC_FALSE;
   PetscErrorCode ierr;
 
   PetscFunctionBeginUser;
@@ -136,6 +137,7 @@ static PetscErrorCode Run(PetscLogDouble t_start)
   PetscOptionsBegin(comm, NULL, "flexcms", NULL);
   PetscCall(PetscOptionsString("-output", "Result file (HDF5), written atomically", NULL, output, output, sizeof(output), NULL));
   PetscCall(PetscOptionsString("-write_matrices", "Directory for the assembled K, M (PETSc binary) and the DOF map", NULL, matdir, matdir, sizeof(matdir), &wm));
+  PetscCall(PetscOptionsString("-write_reduced", "Directory for Khat, Mhat, Q and the final basis (PETSc binary, reduced.petsc)", NULL, reddir, reddir, sizeof(reddir), &wr));
   PetscCall(PetscOptionsBool("-cms_strict_options", "Unused (misspelled) options are an error instead of a warning", NULL, strict, &strict, NULL));
   PetscCall(PetscOptionsBool("-cms_summary", "Print the summary table on stdout", NULL, summary, &summary, NULL));
   PetscCall(PetscOptionsBool("-cms_traceback", "Full PETSc error traceback", NULL, cms_traceback, &cms_traceback, NULL));
@@ -146,7 +148,7 @@ static PetscErrorCode Run(PetscLogDouble t_start)
   ierr = CmsModelSetFromOptions(model);
   if (!ierr) ierr = CmsReductionSetFromOptions(red);
   if (!ierr) ierr = CmsInvariantsSetFromOptions(comm);
-  if (!ierr && !help_only) ierr = RunStages(model, red, t_start, output, matdir, wm, strict, summary);
+  if (!ierr && !help_only) ierr = RunStages(model, red, t_start, output, matdir, wm, reddir, wr, strict, summary);
   /* objects are released on success and on failure alike */
   PetscCall(CmsReductionDestroy(&red));
   PetscCall(CmsModelDestroy(&model));

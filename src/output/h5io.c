@@ -32,6 +32,9 @@ struct _n_CmsH5 {
 /* Temporary files of the open handles, for CmsH5AbortAll(). A slot's path is written before
    the slot is marked used, so a signal handler only ever sees complete paths. */
 static char                  registry_tmp[CMS_H5_MAX_OPEN][PETSC_MAX_PATH_LEN];
+/* MPI-IO (ROMIO) probes file locking with "<file>.locktest.<rank>" while opening: an interrupt
+   at that moment would leave it behind, so it is removed with the temporary file */
+static char                  registry_lock[CMS_H5_MAX_OPEN][PETSC_MAX_PATH_LEN + 32];
 static volatile sig_atomic_t registry_used[CMS_H5_MAX_OPEN];
 
 /* Outcome of one step on this rank: code 0, or the first error and its message. */
@@ -203,6 +206,7 @@ PetscErrorCode CmsH5Create(MPI_Comm comm, const char path[], CmsH5 *h5)
   for (int i = 0; i < CMS_H5_MAX_OPEN && h->slot < 0; i++) {
     if (registry_used[i]) continue;
     memcpy(registry_tmp[i], h->tmp, sizeof(h->tmp));
+    snprintf(registry_lock[i], sizeof(registry_lock[i]), "%s.locktest.%d", h->tmp, (int)h->rank);
     registry_used[i] = 1;
     h->slot          = i;
   }
@@ -537,6 +541,7 @@ PetscErrorCode CmsH5Abort(CmsH5 *h5)
   if (!h5 || !*h5) PetscFunctionReturn(0);
   /* Remove the name first: a rank left waiting in the collective close leaves nothing behind. */
   (void)unlink((*h5)->tmp);
+  if ((*h5)->slot >= 0) (void)unlink(registry_lock[(*h5)->slot]);
   PetscCall(h5_destroy(h5));
   PetscFunctionReturn(0);
 }
@@ -548,6 +553,7 @@ PetscErrorCode CmsH5AbortAll(void)
   for (int i = 0; i < CMS_H5_MAX_OPEN; i++) {
     if (!registry_used[i]) continue;
     (void)unlink(registry_tmp[i]); /* the slot stays used until its handle is destroyed */
+    (void)unlink(registry_lock[i]);
   }
   return PETSC_SUCCESS;
 }

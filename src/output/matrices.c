@@ -37,3 +37,50 @@ PetscErrorCode CmsModelWriteMatrices(CmsModel model, const char dir[])
   PetscCall(PetscViewerDestroy(&v));
   PetscFunctionReturn(0);
 }
+
+/* A replicated column-major n x m array as a dense matrix held by rank 0, for MatView. */
+static PetscErrorCode ReplicatedDense(MPI_Comm comm, PetscInt n, PetscInt m, const PetscReal a[], const char name[], Mat *A)
+{
+  PetscMPIInt  rank;
+  PetscScalar *v;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCall(MatCreateDense(comm, rank ? 0 : n, PETSC_DECIDE, n, m, NULL, A));
+  PetscCall(MatDenseGetArrayWrite(*A, &v));
+  if (!rank) PetscCall(PetscArraycpy(v, a, n * m));
+  PetscCall(MatDenseRestoreArrayWrite(*A, &v));
+  PetscCall(MatAssemblyBegin(*A, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(*A, MAT_FINAL_ASSEMBLY));
+  PetscCall(PetscObjectSetName((PetscObject)*A, name));
+  PetscFunctionReturn(0);
+}
+
+/* -write_reduced DIR: the raw reduced Khat, Mhat, the transformation Q and the final basis Phi
+   (rows: free equations, as in DIR/dofmap.csv of -write_matrices) in PETSc binary format. */
+PetscErrorCode CmsReductionWriteBinary(CmsReduction red, const char dir[])
+{
+  PetscViewer v;
+  char        path[PETSC_MAX_PATH_LEN];
+  PetscMPIInt rank;
+  Mat         A;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(red->comm, &rank));
+  if (!rank) (void)mkdir(dir, 0777);
+  PetscCallMPI(MPI_Barrier(red->comm));
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/reduced.petsc", dir));
+  PetscCall(PetscViewerBinaryOpen(red->comm, path, FILE_MODE_WRITE, &v));
+  PetscCall(ReplicatedDense(red->comm, red->nr, red->nr, red->Khat, "Khat", &A));
+  PetscCall(MatView(A, v));
+  PetscCall(MatDestroy(&A));
+  PetscCall(ReplicatedDense(red->comm, red->nr, red->nr, red->Mhat, "Mhat", &A));
+  PetscCall(MatView(A, v));
+  PetscCall(MatDestroy(&A));
+  PetscCall(ReplicatedDense(red->comm, red->nr, red->nf, red->Q, "Q", &A));
+  PetscCall(MatView(A, v));
+  PetscCall(MatDestroy(&A));
+  PetscCall(MatView(red->Phi, v));
+  PetscCall(PetscViewerDestroy(&v));
+  PetscFunctionReturn(0);
+}

@@ -149,6 +149,8 @@ static PetscErrorCode WriteAttributes(CmsH5 h5, CmsModel model, CmsReduction red
   PetscCall(CmsH5SetAttrInt(h5, "/", "free_dofs", 1, &model->neq_global));
   PetscCall(CmsH5SetAttrInt(h5, "/", "fixed_dofs", 1, &model->nfixed_global));
   PetscCall(CmsH5SetAttrInt(h5, "/", "nmodes_requested", 1, &red->nmodes));
+  PetscCall(CmsH5SetAttrReal(h5, "/", "fmax", 1, &red->fmax));
+  PetscCall(CmsH5SetAttrInt(h5, "/", "sturm_count", 1, &red->sturm_count));
   iv = red->orthonormalize;
   PetscCall(CmsH5SetAttrInt(h5, "/", "orthonormalized", 1, &iv));
   PetscCall(CmsH5SetAttrReal(h5, "/", "mass", 1, &model->mass_total));

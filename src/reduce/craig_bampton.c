@@ -28,6 +28,10 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
   PetscCall(MatCreateSubMatrix(red->K, is_i, is_i, MAT_INITIAL_MATRIX, &Kii));
   PetscCall(MatCreateSubMatrix(red->M, is_i, is_i, MAT_INITIAL_MATRIX, &Mii));
   PetscCall(MatCreateSubMatrix(red->K, is_i, is_b, MAT_INITIAL_MATRIX, &Kib));
+  if (red->fmax > 0) {
+    PetscCall(CmsReductionModesBelowFmax(red, Kii, Mii, 0, &nm));
+    PetscCheck(nm <= ni, comm, PETSC_ERR_USER_INPUT, "-cms_fmax: %" PetscInt_FMT " fixed-boundary modes exceed the %" PetscInt_FMT " interior DOF", nm, ni);
+  }
 
   PetscCall(CmsFactorCreate(Kii, "factor_", timer, &f));
   PetscCall(CmsProgress(comm, "factorization of K_ii (%" PetscInt_FMT " DOF): %.2f s", ni, f.factor_time));
@@ -56,6 +60,7 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
       PetscCall(CmsStagePop(timer));
     }
     PetscCall(ierr);
+    PetscCall(CmsReductionCheckFmax(red, &eig));
     if (red->sign_w) PetscCall(VecGetSubVector(red->sign_w, is_i, &wi));
     PetscCall(CmsBasisFixSigns(eig.V, wi, NULL));
     if (wi) PetscCall(VecRestoreSubVector(red->sign_w, is_i, &wi));

@@ -150,6 +150,7 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   /* rigid-body modes */
   PetscCall(CmsStagePush(timer, CMS_STAGE_EIGEN));
   PetscCall(RigidModes(red, &Phir, &nrig));
+  PetscCall(CmsReductionModesBelowFmax(red, red->K, red->M, nrig, &nm));
   PetscCheck(nm + nrig + nb <= N, comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " + %" PetscInt_FMT " rigid + %" PetscInt_FMT " boundary DOF exceed the %" PetscInt_FMT " free DOF", nm, nrig, nb, N);
   if (nrig) {
     PetscCall(MatMatMult(red->M, Phir, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &MPhir));
@@ -231,6 +232,7 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   PetscCall(PetscMemzero(&eig, sizeof(eig)));
   if (nm > 0) {
     PetscCall(CmsEigenSolve(&f, red->M, sigma, nm, nrig, defl, "free_", &eig));
+    PetscCall(CmsReductionCheckFmax(red, &eig));
     PetscCall(CmsBasisFixSigns(eig.V, red->sign_w, NULL));
   }
   PetscCall(CmsStagePop(timer));

@@ -61,6 +61,7 @@ static PetscErrorCode BuildModal(CmsReduction red, CmsTimer *timer)
 
   PetscFunctionBeginUser;
   PetscCall(MatGetSize(red->K, &N, NULL));
+  PetscCall(CmsReductionModesBelowFmax(red, red->K, red->M, 0, &nm));
   PetscCheck(nm > 0, comm, PETSC_ERR_USER_INPUT, "-cms_method modal needs -cms_nmodes > 0");
   PetscCheck(nm < N, comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " must be less than the %" PetscInt_FMT " free DOF", nm, N);
   PetscCall(CmsReductionFactorShifted(red, timer, &A, &f));
@@ -68,6 +69,7 @@ static PetscErrorCode BuildModal(CmsReduction red, CmsTimer *timer)
 
   PetscCall(CmsStagePush(timer, CMS_STAGE_EIGEN));
   PetscCall(CmsEigenSolve(&f, red->M, sigma, nm, 0, NULL, "free_", &eig));
+  PetscCall(CmsReductionCheckFmax(red, &eig));
   PetscCall(CmsBasisFixSigns(eig.V, red->sign_w, NULL));
   PetscCall(CmsStagePop(timer));
 

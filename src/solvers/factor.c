@@ -113,3 +113,45 @@ PetscErrorCode CmsBlasName(char name[], size_t len)
   fclose(fp);
   PetscFunctionReturn(0);
 }
+
+/* Sturm-sequence count: the number of eigenvalues of (A, B) below lambda is the number of
+   negative pivots of the LDL^T factorization of A - lambda B (Sylvester's law of inertia).
+   One symmetric-indefinite MUMPS factorization of that shifted matrix (prefix sturm_). */
+PetscErrorCode CmsSturmCount(Mat A, Mat B, PetscReal lambda, PetscInt *count)
+{
+  Mat      C, F;
+  KSP      ksp;
+  PC       pc;
+  PetscInt nneg, nzero, npos;
+  char     opt[64];
+
+  PetscFunctionBeginUser;
+  PetscCall(MatDuplicate(A, MAT_COPY_VALUES, &C));
+  PetscCall(MatAXPY(C, -lambda, B, SAME_NONZERO_PATTERN));
+  PetscCall(MatSetOption(C, MAT_SYMMETRIC, PETSC_TRUE));
+  PetscCall(MatSetOption(C, MAT_SPD, PETSC_FALSE));
+  PetscCall(KSPCreate(PetscObjectComm((PetscObject)A), &ksp));
+  PetscCall(KSPSetOptionsPrefix(ksp, "sturm_"));
+  PetscCall(KSPSetOperators(ksp, C, C));
+  PetscCall(KSPSetType(ksp, KSPPREONLY));
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PCSetType(pc, PCCHOLESKY));
+  PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
+  /* the inertia needs MUMPS to keep the root node out of ScaLAPACK (ICNTL(13) = 1) and to
+     detect null pivots (ICNTL(24) = 1) */
+  for (PetscInt k = 0; k < 2; k++) {
+    PetscBool set;
+    PetscCall(PetscStrncpy(opt, k ? "-sturm_mat_mumps_icntl_24" : "-sturm_mat_mumps_icntl_13", sizeof(opt)));
+    PetscCall(PetscOptionsHasName(NULL, NULL, opt, &set));
+    if (!set) PetscCall(PetscOptionsSetValue(NULL, opt, "1"));
+  }
+  PetscCall(KSPSetFromOptions(ksp));
+  PetscCall(KSPSetUp(ksp));
+  PetscCall(PCFactorGetMatrix(pc, &F));
+  PetscCall(MatGetInertia(F, &nneg, &nzero, &npos));
+  PetscCheck(nzero == 0, PetscObjectComm((PetscObject)A), PETSC_ERR_USER_INPUT, "the frequency cutoff is an eigenvalue of the model (%" PetscInt_FMT " zero pivots): move -cms_fmax slightly", nzero);
+  *count = nneg;
+  PetscCall(KSPDestroy(&ksp));
+  PetscCall(MatDestroy(&C));
+  PetscFunctionReturn(0);
+}
