@@ -155,7 +155,9 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
   /* classification: rigid if f <= rigid_tol f_max, i.e. lambda <= rigid_tol^2 lambda_max */
   PetscCall(AllocFinal(red, nf));
   for (PetscInt j = 0; j < nf; j++) lmax = PetscMax(lmax, lam[j]);
-  rtol2       = red->rigid_tol * red->rigid_tol * lmax;
+  /* zero within the relative tolerance, or within the absolute error of a shifted eigensolve
+     (1e-6 |sigma|, i.e. about 1e-14 of the mesh's largest eigenvalue: indistinguishable from 0) */
+  rtol2       = PetscMax(red->rigid_tol * red->rigid_tol * lmax, 1e-6 * PetscAbsReal(red->shift));
   red->nrigid = 0;
   /* CMS bases (with constraint/attachment modes): a mode above the cutoff, the highest retained
      normal-mode eigenvalue, is a boundary eigenvector; below it, an approximation of a normal
@@ -165,7 +167,7 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
   if (red->nb == 0) lcut = PETSC_MAX_REAL;
   for (PetscInt j = 0; j < nf; j++) {
     /* rigid eigenvalues carry the eigensolver's absolute error, of the order of tol |sigma| */
-    PetscCheck(lam[j] >= -PetscMax(rtol2, 1e-6 * PetscAbsReal(red->shift)), red->comm, PETSC_ERR_NOT_CONVERGED, "orthonormalization: eigenvalue %g of mode %" PetscInt_FMT " is negative beyond round-off (raw basis ill-conditioned)", (double)lam[j], j + 1);
+    PetscCheck(lam[j] >= -rtol2, red->comm, PETSC_ERR_NOT_CONVERGED, "orthonormalization: eigenvalue %g of mode %" PetscInt_FMT " is negative beyond round-off (raw basis ill-conditioned)", (double)lam[j], j + 1);
     red->lambda[j]    = lam[j];
     red->gen_mass[j]  = 1.0;
     red->gen_stiff[j] = lam[j];
