@@ -218,6 +218,8 @@ typedef struct {
   PetscReal *lambda;
   PetscReal *resid;
   PetscInt   its;
+  EPS        eps; /* kept alive (with the shared KSP set up) when res->keep is set on entry */
+  PetscBool  keep;
 } CmsEigenResult;
 
 PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev, PetscInt ndefl, Vec defl[], const char prefix[], CmsEigenResult *res);

@@ -89,6 +89,18 @@ def main():
         # (c) mechanism: two cubes joined by one node
         rc, err, _ = run(tmp, "mech", ["-mesh", os.path.join(MESHES, "mechanism.msh"), "-interface", "face_a,face_b", "-cms_method", "cc", "-cms_nmodes", "4"])
         check("cc mechanism is a clear error", rc == 2 and "mechanism" in err, f"exit {rc}")
+        # declared mechanism: -cms_max_rigid 9 (6 rigid + 3 rotations about the shared node): the
+        # zero modes join the inertia relief; the elastic frequencies equal the full model's
+        mech = os.path.join(MESHES, "mechanism.msh")
+        rc, err, ccm = run(tmp, "mechd", ["-mesh", mech, "-interface", "face_a,face_b", "-cms_method", "cc", "-cms_nmodes", "4", "-cms_max_rigid", "9"])
+        rc2, err2, refm = run(tmp, "mechref", ["-mesh", mech, "-cms_method", "modal", "-cms_nmodes", "13", "-cms_max_rigid", "9"])
+        ok = rc == 0 and rc2 == 0
+        if ok:
+            d = np.max(np.abs(elastic(ccm)[:4] / elastic(refm)[:4] - 1))
+            ok = ccm["attrs"]["rigid_modes"] == 9 and d < 1e-9
+            check("cc declared mechanism: 9 zero modes, elastic = full model", ok, f"rigid {ccm['attrs']['rigid_modes']}, max rel diff {d:.1e}")
+        else:
+            check("cc declared mechanism runs", False, err + err2)
         # (d) Craig-Bampton vs Craig-Chang per retained mode, same interface
         print("retained modes | max rel error of the first 8 elastic frequencies: cb, cc")
         errs = {}

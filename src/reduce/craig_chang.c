@@ -129,8 +129,10 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   MPI_Comm       comm = red->comm;
   Mat            A, Phir = NULL, MPhir = NULL, F, Y, Ynew, MY;
   CmsFactor      f;
-  CmsEigenResult eig;
+  CmsEigenResult eig, ee = {0};
   Vec           *defl = NULL;
+  Mat            Ve   = NULL;
+  PetscInt       extra, nz = 0, ndefl = 0;
   PetscInt       N, n, nm = red->nmodes, nb, nbl, nrig, rstart, bstart = 0, its;
   PetscReal      sigma, *C, diff = 0;
 
@@ -155,6 +157,7 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   if (nrig) {
     PetscCall(MatMatMult(red->M, Phir, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &MPhir));
     PetscCall(PetscMalloc1(nrig, &defl));
+    ndefl = nrig;
     for (PetscInt j = 0; j < nrig; j++) {
       Vec c;
       PetscCall(MatDenseGetColumnVecRead(Phir, j, &c));
@@ -162,6 +165,55 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
       PetscCall(VecCopy(c, defl[j]));
       PetscCall(MatDenseRestoreColumnVecRead(Phir, j, &c));
     }
+  }
+  PetscCall(CmsStagePop(timer));
+
+  /* free-interface modes first; the EPS is kept so that the shared KSP stays set up for the
+     attachment solves. With -cms_max_rigid above the rigid count, zero modes beyond the rigid
+     ones (declared mechanisms) are found here and join the rigid modes for the inertia relief. */
+  PetscCall(CmsStagePush(timer, CMS_STAGE_EIGEN));
+  extra = PetscMax(0, red->max_rigid - nrig);
+  PetscCall(PetscMemzero(&eig, sizeof(eig)));
+  eig.keep = PETSC_TRUE;
+  if (nm + extra > 0) {
+    PetscReal thr;
+    PetscCall(CmsEigenSolve(&f, red->M, sigma, nm + extra, nrig, defl, "free_", &eig));
+    PetscCall(CmsBasisFixSigns(eig.V, red->sign_w, NULL));
+    thr = PetscMax(red->rigid_tol * red->rigid_tol * eig.lambda[eig.nconv - 1], 1e-6 * PetscAbsReal(sigma));
+    while (nz < extra && eig.lambda[nz] <= thr) nz++;
+  }
+  if (nz) { /* Phir <- [Phir, mechanism modes] */
+    Mat P2, sub, src;
+    PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, nrig + nz, NULL, &P2));
+    if (nrig) {
+      PetscCall(MatDenseGetSubMatrix(P2, PETSC_DECIDE, PETSC_DECIDE, 0, nrig, &sub));
+      PetscCall(MatCopy(Phir, sub, SAME_NONZERO_PATTERN));
+      PetscCall(MatDenseRestoreSubMatrix(P2, &sub));
+    }
+    PetscCall(MatDenseGetSubMatrix(P2, PETSC_DECIDE, PETSC_DECIDE, nrig, nrig + nz, &sub));
+    PetscCall(MatDenseGetSubMatrix(eig.V, PETSC_DECIDE, PETSC_DECIDE, 0, nz, &src));
+    PetscCall(MatCopy(src, sub, SAME_NONZERO_PATTERN));
+    PetscCall(MatDenseRestoreSubMatrix(eig.V, &src));
+    PetscCall(MatDenseRestoreSubMatrix(P2, &sub));
+    PetscCall(MatDestroy(&Phir));
+    PetscCall(MatDestroy(&MPhir));
+    Phir = P2;
+    PetscCall(MatMatMult(red->M, Phir, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &MPhir));
+    PetscCall(CmsProgress(comm, "cc: %" PetscInt_FMT " declared zero-energy (mechanism) mode(s) join the %" PetscInt_FMT " rigid-body modes", nz, nrig));
+    nrig += nz;
+  }
+  /* the nm elastic free-interface modes follow the zero ones */
+  if (nm > 0) {
+    Mat src;
+    PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, nm, NULL, &Ve));
+    PetscCall(MatDenseGetSubMatrix(eig.V, PETSC_DECIDE, PETSC_DECIDE, nz, nz + nm, &src));
+    PetscCall(MatCopy(src, Ve, SAME_NONZERO_PATTERN));
+    PetscCall(MatDenseRestoreSubMatrix(eig.V, &src));
+    ee.V      = Ve;
+    ee.lambda = eig.lambda + nz;
+    ee.resid  = eig.resid + nz;
+    ee.nconv  = nm;
+    ee.its    = eig.its;
   }
   PetscCall(CmsStagePop(timer));
 
@@ -208,7 +260,9 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
       }
     }
     if (mechanism || diff >= 1e-10) { /* release everything before reporting */
-      for (PetscInt j = 0; j < nrig; j++) PetscCall(VecDestroy(&defl[j]));
+      PetscCall(CmsEigenResultDestroy(&eig));
+      PetscCall(MatDestroy(&Ve));
+      for (PetscInt j = 0; j < ndefl; j++) PetscCall(VecDestroy(&defl[j]));
       PetscCall(PetscFree(defl));
       PetscCall(MatDestroy(&MY));
       PetscCall(MatDestroy(&Y));
@@ -220,42 +274,33 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
       PetscCall(MatDestroy(&A));
       PetscCall(CmsStagePop(timer));
     }
-    PetscCheck(!mechanism, comm, PETSC_ERR_USER_INPUT, "cc: the part has zero-energy deformation modes besides its %" PetscInt_FMT " rigid-body modes (a mechanism, e.g. pieces joined by a single node or edge, or loose elements): the residual flexibility does not exist; fix the mesh or use -cms_method cb", nrig);
+    PetscCheck(!mechanism, comm, PETSC_ERR_USER_INPUT, "cc: the part has zero-energy deformation modes besides its %" PetscInt_FMT " rigid-body modes (a mechanism, e.g. pieces joined by a single node or edge, or loose elements): the residual flexibility does not exist; fix the mesh, or declare the zero modes with -cms_max_rigid", nrig);
     PetscCheck(diff < 1e-10, comm, PETSC_ERR_NOT_CONVERGED, "cc: the deflated flexibility iteration did not converge (relative change %g after %" PetscInt_FMT " iterations): the shift is too large for this part; lower -cms_shift_rel", (double)diff, its);
   }
   red->attach_its = its;
   PetscCall(CmsProgress(comm, "attachment modes: flexibility converged in %" PetscInt_FMT " iterations (relative change %.1e)", its, (double)diff));
   PetscCall(CmsStagePop(timer));
 
-  /* free-interface elastic modes (after the static solves: SLEPc releases the shared KSP) */
-  PetscCall(CmsStagePush(timer, CMS_STAGE_EIGEN));
-  PetscCall(PetscMemzero(&eig, sizeof(eig)));
-  if (nm > 0) {
-    PetscCall(CmsEigenSolve(&f, red->M, sigma, nm, nrig, defl, "free_", &eig));
-    PetscCall(CmsReductionCheckFmax(red, &eig));
-    PetscCall(CmsBasisFixSigns(eig.V, red->sign_w, NULL));
-  }
-  PetscCall(CmsStagePop(timer));
   PetscCall(CmsStagePush(timer, CMS_STAGE_CONSTRAINT));
 
   /* subtract the retained elastic modes' flexibility: Psi = Y - Phi_e Lambda_e^{-1} Phi_e[b,:]^T */
   if (nm > 0) {
-    PetscCall(BoundaryRows(eig.V, red->is_b, rstart, bstart, nb, &C));
+    PetscCall(BoundaryRows(Ve, red->is_b, rstart, bstart, nb, &C));
     for (PetscInt q = 0; q < nb; q++)
-      for (PetscInt r = 0; r < nm; r++) C[r + q * nm] /= eig.lambda[r];
-    PetscCall(CmsDenseAddProduct(Y, 1.0, -1.0, eig.V, C));
+      for (PetscInt r = 0; r < nm; r++) C[r + q * nm] /= ee.lambda[r];
+    PetscCall(CmsDenseAddProduct(Y, 1.0, -1.0, Ve, C));
     PetscCall(PetscFree(C));
   }
   PetscCall(CmsStagePop(timer));
 
   /* T = [Phi_r | Phi_e | Psi] */
-  PetscCall(CmsReductionRecordRaw(red, nb, nrig + nm + nb, nrig, nm > 0 ? &eig : NULL, &f));
+  PetscCall(CmsReductionRecordRaw(red, nb, nrig + nm + nb, nrig, nm > 0 ? &ee : NULL, &f));
   for (PetscInt j = 0; j < red->nr; j++) red->raw_kind[j] = j < nrig ? CMS_RAW_RIGID : (j < nrig + nm ? CMS_RAW_NORMAL : CMS_RAW_ATTACHMENT);
   PetscCall(MatDestroy(&red->T));
   PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, red->nr, NULL, &red->T));
   PetscCall(PetscObjectSetName((PetscObject)red->T, "cms_basis"));
   {
-    Mat parts[3] = {Phir, eig.V, Y};
+    Mat parts[3] = {Phir, Ve, Y};
     PetscInt off = 0;
     for (PetscInt p = 0; p < 3; p++) {
       PetscInt nc;
@@ -269,9 +314,10 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
       off += nc;
     }
   }
-  for (PetscInt j = 0; j < nrig; j++) PetscCall(VecDestroy(&defl[j]));
+  for (PetscInt j = 0; j < ndefl; j++) PetscCall(VecDestroy(&defl[j]));
   PetscCall(PetscFree(defl));
   PetscCall(CmsEigenResultDestroy(&eig));
+  PetscCall(MatDestroy(&Ve));
   PetscCall(MatDestroy(&MY));
   PetscCall(MatDestroy(&Y));
   PetscCall(MatDestroy(&Ynew));

@@ -68,6 +68,7 @@ static PetscErrorCode BuildModal(CmsReduction red, CmsTimer *timer)
   sigma = red->shift;
 
   PetscCall(CmsStagePush(timer, CMS_STAGE_EIGEN));
+  PetscCall(PetscMemzero(&eig, sizeof(eig)));
   PetscCall(CmsEigenSolve(&f, red->M, sigma, nm, 0, NULL, "free_", &eig));
   PetscCall(CmsReductionCheckFmax(red, &eig));
   PetscCall(CmsBasisFixSigns(eig.V, red->sign_w, NULL));

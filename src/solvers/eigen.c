@@ -35,6 +35,8 @@ PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev,
   PetscInt         n, N, nconv;
   MonitorCtx       mon = {nev, 0, ""};
 
+  PetscBool keep = res->keep;
+
   PetscFunctionBeginUser;
   {
     char      type[16] = "slepc", opt[128];
@@ -62,6 +64,7 @@ PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev,
     PetscCheck(!strcmp(type, "slepc"), PetscObjectComm((PetscObject)B), PETSC_ERR_USER_INPUT, "%s %s: unknown eigensolver (use slepc or block)", opt, type);
   }
   PetscCall(PetscMemzero(res, sizeof(*res)));
+  res->keep = keep;
   PetscCall(MatGetSize(B, &N, NULL));
   PetscCall(MatGetLocalSize(B, &n, NULL));
   PetscCheck(nev > 0 && nev <= N, comm, PETSC_ERR_USER_INPUT, "%" PetscInt_FMT " modes requested from a problem with %" PetscInt_FMT " DOF", nev, N);
@@ -113,7 +116,9 @@ PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev,
     PetscCall(EPSComputeError(eps, i, EPS_ERROR_RELATIVE, &res->resid[i]));
     res->lambda[i] = PetscRealPart(mu) + sigma;
   }
-  PetscCall(EPSDestroy(&eps));
+  /* destroying the EPS resets the shared KSP: a caller that still solves with it keeps the EPS */
+  if (keep) res->eps = eps;
+  else PetscCall(EPSDestroy(&eps));
   PetscFunctionReturn(0);
 }
 
@@ -122,5 +127,6 @@ PetscErrorCode CmsEigenResultDestroy(CmsEigenResult *res)
   PetscFunctionBeginUser;
   PetscCall(MatDestroy(&res->V));
   PetscCall(PetscFree2(res->lambda, res->resid));
+  PetscCall(EPSDestroy(&res->eps));
   PetscFunctionReturn(0);
 }
