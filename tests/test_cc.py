@@ -10,6 +10,8 @@ import tempfile
 import h5py
 import numpy as np
 
+from flexcms_run import read_petsc_mats
+
 EXE = os.environ.get("FLEXCMS", "flexcms")
 MESHES = os.environ.get("FLEXCMS_MESHES", os.path.join(os.path.dirname(__file__), "..", "meshes"))
 NP = int(sys.argv[sys.argv.index("--np") + 1]) if "--np" in sys.argv else 1
@@ -38,19 +40,6 @@ def run(tmp, tag, args):
 
 def elastic(d):
     return d["frequency"][d["kind"] != "rigid"]
-
-
-def read_petsc_aij(path):
-    with open(path, "rb") as f:
-        cid, m, n, nz = np.frombuffer(f.read(16), ">i4")
-        assert cid == 1211216
-        rl = np.frombuffer(f.read(4 * m), ">i4")
-        cols = np.frombuffer(f.read(4 * nz), ">i4")
-        vals = np.frombuffer(f.read(8 * nz), ">f8")
-    A = np.zeros((m, n))
-    rows = np.repeat(np.arange(m), rl)
-    A[rows, cols] = vals
-    return A
 
 
 def main():
@@ -125,8 +114,8 @@ def main():
         mdir = os.path.join(tmp, "mats")
         rc, err, r = run(tmp, "cubecc", ["-mesh", cube, "-interface", "xmin,xmax", "-cms_method", "cc", "-cms_nmodes", "6", "-write_matrices", mdir])
         assert rc == 0, err
-        K = read_petsc_aij(os.path.join(mdir, "K.petsc"))
-        M = read_petsc_aij(os.path.join(mdir, "M.petsc"))
+        K = read_petsc_mats(os.path.join(mdir, "K.petsc"), 1)[0]
+        M = read_petsc_mats(os.path.join(mdir, "M.petsc"), 1)[0]
         dm = np.genfromtxt(os.path.join(mdir, "dofmap.csv"), delimiter=",", names=True)
         n = K.shape[0]
         eqs = dm["equation"].astype(int)

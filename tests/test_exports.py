@@ -9,28 +9,11 @@ import tempfile
 import h5py
 import numpy as np
 
+from flexcms_run import read_petsc_mats
+
 EXE = os.environ.get("FLEXCMS", "flexcms")
 MESHES = os.environ.get("FLEXCMS_MESHES", os.path.join(os.path.dirname(__file__), "..", "meshes"))
 NP = int(sys.argv[sys.argv.index("--np") + 1]) if "--np" in sys.argv else 1
-
-
-def read_petsc_mats(path, count):
-    """PETSc binary Mat records: AIJ (nz >= 0) or dense (nz == -1), big-endian."""
-    out = []
-    with open(path, "rb") as f:
-        for _ in range(count):
-            cid, m, n, nz = np.frombuffer(f.read(16), ">i4")
-            assert cid == 1211216, cid
-            if nz == -1:
-                out.append(np.frombuffer(f.read(8 * m * n), ">f8").reshape(m, n))
-            else:
-                rl = np.frombuffer(f.read(4 * m), ">i4")
-                cols = np.frombuffer(f.read(4 * nz), ">i4")
-                vals = np.frombuffer(f.read(8 * nz), ">f8")
-                A = np.zeros((m, n))
-                A[np.repeat(np.arange(m), rl), cols] = vals
-                out.append(A)
-    return out
 
 
 def main():

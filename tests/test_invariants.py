@@ -12,6 +12,8 @@ import tempfile
 import h5py
 import numpy as np
 
+from flexcms_run import read_petsc_mats
+
 EXE = os.environ.get("FLEXCMS", "flexcms")
 MESHES = os.environ.get("FLEXCMS_MESHES", os.path.join(os.path.dirname(__file__), "..", "meshes"))
 NP = int(sys.argv[sys.argv.index("--np") + 1]) if "--np" in sys.argv else 1
@@ -39,17 +41,6 @@ def run(tmp, tag, args, np_=None):
 
 def rel(a, b):
     return float(np.max(np.abs(np.asarray(a) - np.asarray(b))) / max(np.max(np.abs(b)), 1e-300))
-
-
-def read_petsc_aij(path):
-    with open(path, "rb") as f:
-        cid, m, n, nz = np.frombuffer(f.read(16), ">i4")
-        rl = np.frombuffer(f.read(4 * m), ">i4")
-        cols = np.frombuffer(f.read(4 * nz), ">i4")
-        vals = np.frombuffer(f.read(8 * nz), ">f8")
-    A = np.zeros((m, n))
-    A[np.repeat(np.arange(m), rl), cols] = vals
-    return A
 
 
 def cross_invariants(h, M):
@@ -95,7 +86,7 @@ def main():
         # I5, I8, I9 against their definitions, evaluated here from the exported mass matrix
         mdir = os.path.join(tmp, "mats")
         inv, kind, h = run(tmp, "cubem", ["-mesh", os.path.join(MESHES, "cube_hex20.msh"), "-cms_method", "modal", "-cms_nmodes", "8", "-write_matrices", mdir], 1)
-        I5, I8, I9 = cross_invariants(h, read_petsc_aij(os.path.join(mdir, "M.petsc")))
+        I5, I8, I9 = cross_invariants(h, read_petsc_mats(os.path.join(mdir, "M.petsc"), 1)[0])
         e = max(rel(inv["I5"], I5), rel(inv["I8"], I8), rel(inv["I9"], I9))
         check("I5, I8, I9 = their definitions with the consistent mass", e < 1e-12, f"max rel err {e:.1e}")
         # cylinder R = 0.1, L = 0.5 along z from 0 (curved tet10: geometry converges at O(h^3))

@@ -124,6 +124,18 @@ static PetscErrorCode BoundaryRows(Mat V, IS is_b, PetscInt rstart, PetscInt bst
   PetscFunctionReturn(0);
 }
 
+/* The work objects of BuildCC, released on success and on the error paths alike. */
+static PetscErrorCode ReleaseWork(CmsEigenResult *eig, PetscInt nmat, Mat *mats[], Vec **defl, PetscInt ndefl, CmsFactor *f)
+{
+  PetscFunctionBeginUser;
+  PetscCall(CmsEigenResultDestroy(eig));
+  for (PetscInt k = 0; k < nmat; k++) PetscCall(MatDestroy(mats[k]));
+  for (PetscInt j = 0; j < ndefl; j++) PetscCall(VecDestroy(&(*defl)[j]));
+  PetscCall(PetscFree(*defl));
+  PetscCall(CmsFactorDestroy(f));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
 {
   MPI_Comm       comm = red->comm;
@@ -260,18 +272,8 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
       }
     }
     if (mechanism || diff >= 1e-10) { /* release everything before reporting */
-      PetscCall(CmsEigenResultDestroy(&eig));
-      PetscCall(MatDestroy(&Ve));
-      for (PetscInt j = 0; j < ndefl; j++) PetscCall(VecDestroy(&defl[j]));
-      PetscCall(PetscFree(defl));
-      PetscCall(MatDestroy(&MY));
-      PetscCall(MatDestroy(&Y));
-      PetscCall(MatDestroy(&Ynew));
-      PetscCall(MatDestroy(&F));
-      PetscCall(MatDestroy(&Phir));
-      PetscCall(MatDestroy(&MPhir));
-      PetscCall(CmsFactorDestroy(&f));
-      PetscCall(MatDestroy(&A));
+      Mat *mats[] = {&Ve, &MY, &Y, &Ynew, &F, &Phir, &MPhir, &A};
+      PetscCall(ReleaseWork(&eig, 8, mats, &defl, ndefl, &f));
       PetscCall(CmsStagePop(timer));
     }
     PetscCheck(!mechanism, comm, PETSC_ERR_USER_INPUT, "cc: the part has zero-energy deformation modes besides its %" PetscInt_FMT " rigid-body modes (a mechanism, e.g. pieces joined by a single node or edge, or loose elements): the residual flexibility does not exist; fix the mesh, or declare the zero modes with -cms_max_rigid", nrig);
@@ -314,18 +316,10 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
       off += nc;
     }
   }
-  for (PetscInt j = 0; j < ndefl; j++) PetscCall(VecDestroy(&defl[j]));
-  PetscCall(PetscFree(defl));
-  PetscCall(CmsEigenResultDestroy(&eig));
-  PetscCall(MatDestroy(&Ve));
-  PetscCall(MatDestroy(&MY));
-  PetscCall(MatDestroy(&Y));
-  PetscCall(MatDestroy(&Ynew));
-  PetscCall(MatDestroy(&F));
-  PetscCall(MatDestroy(&Phir));
-  PetscCall(MatDestroy(&MPhir));
-  PetscCall(CmsFactorDestroy(&f));
-  PetscCall(MatDestroy(&A));
+  {
+    Mat *mats[] = {&Ve, &MY, &Y, &Ynew, &F, &Phir, &MPhir, &A};
+    PetscCall(ReleaseWork(&eig, 8, mats, &defl, ndefl, &f));
+  }
   PetscFunctionReturn(0);
 }
 
