@@ -11,6 +11,7 @@ typedef enum {
   CMS_ELEM_WEDGE6,
   CMS_ELEM_BEAM2, /* 2-node 3D beam, 6 DOF per node */
   CMS_ELEM_POINT, /* point mass at one node */
+  CMS_ELEM_RBE3,  /* RBE3 constraint rows: (node, multipliers) couplings, no mass */
   CMS_ELEM_NTYPES
 } CmsElemType;
 
@@ -74,3 +75,19 @@ PetscErrorCode CmsElemBeamMatrices(const PetscReal x[6], const CmsMaterial *mat,
    rotations. (Not named I: complex.h, included by PETSc, defines I.)
    Errors (PETSC_ERR_USER_INPUT): m < 0, inertia not symmetric or not positive semi-definite. */
 PetscErrorCode CmsElemPointMass(PetscReal m, const PetscReal inertia[9], PetscReal Me[]);
+
+/* ---- RBE3 interpolation spiders (src/elements/rbe3.c) ---- */
+
+/* The weighted least-squares rigid fit of n nodes x[n][3] with weights w[n] (>= 0) about the
+   point xs: A = sum_d w_d B_d^T B_d (6x6), B_d = [I, -[r_d]x], r_d = x_d - xs, and Ainv =
+   A^{-1} (row-major). *wsum = sum w_d; *radius = the weighted radius of gyration about the
+   weighted centroid. Fails (PETSC_ERR_USER_INPUT, message naming what) when the weights are
+   not positive in total or the nodes with weight are collinear (a rotation of the reference
+   node would not be determined). */
+PetscErrorCode CmsElemRbe3Fit(PetscInt n, const PetscReal x[], const PetscReal w[], const PetscReal xs[3], const char what[], PetscReal Ainv[36], PetscReal *wsum, PetscReal *radius);
+/* C (6x3 row-major): the reference node's motion (u, theta) per unit displacement of a node of
+   weight w at offset r from the reference point, C = Ainv w [I; [r]x]. */
+void CmsElemRbe3Coupling(const PetscReal Ainv[36], PetscReal w, const PetscReal r[3], PetscReal C[18]);
+/* Element faces (local node indices, corners first, then the mid-edge nodes of quadratic
+   types): *nfaces faces with nfn[f] nodes at fnodes[f][0..nfn[f]-1]; ncorner[f] corners. */
+PetscErrorCode CmsElemFaces(CmsElemType type, PetscInt *nfaces, PetscInt ncorner[6], PetscInt nfn[6], PetscInt fnodes[6][8]);

@@ -70,8 +70,14 @@ typedef struct {
 
 typedef enum {
   CMS_SPIDER_RBE2, /* rigid: dependent nodes follow the independent node rigidly */
-  CMS_SPIDER_RBE3  /* interpolation (not implemented yet) */
+  CMS_SPIDER_RBE3  /* interpolation: the node moves with the weighted least-squares rigid fit of its
+                      group's nodes (Lagrange multipliers, no added stiffness) */
 } CmsSpiderType;
+
+typedef enum {
+  CMS_RBE3_UNIFORM, /* every node of the group weighs 1 */
+  CMS_RBE3_AREA     /* tributary area: each solid face in the group shares its area among its nodes */
+} CmsRbe3Weights;
 
 /* An attachment point: a 6-DOF node tied to the nodes of a physical group (replicated). */
 typedef struct {
@@ -82,7 +88,14 @@ typedef struct {
   PetscReal     x[3];      /* position of the independent node */
   PetscInt      node_id;   /* its node id (new nodes get ids above the mesh's largest tag) */
   PetscInt      eq[6];     /* its global equation numbers (-1 fixed) */
-  PetscInt      ndep;      /* dependent nodes */
+  PetscInt      ndep;      /* dependent nodes (RBE2) or nodes of the weighted average (RBE3) */
+  /* RBE3: u_s = sum_d C_d u_d with C_d = A^{-1} w_d [I; r_d x] (r_d = x_d - x_s, A = sum_d w_d B_d^T B_d,
+     B_d = [I, -r_d x]); enforced by 6 Lagrange multipliers scaled by lag_scale */
+  CmsRbe3Weights weights;
+  PetscReal     Ainv[36];  /* A^{-1}, row-major */
+  PetscReal     wsum;      /* sum of the weights */
+  PetscReal     lag_scale; /* the constraint rows are lag_scale (u_s - sum_d C_d u_d) */
+  PetscInt      lag_eq;    /* first of its 6 multiplier equations (global), -1 for RBE2 */
 } CmsSpider;
 
 /* Beam section and material of one physical group of line elements. */
@@ -150,6 +163,7 @@ struct _n_CmsModel {
   /* equations: global count, this rank's block [eq_start, eq_start + neq) */
   PetscInt   neq_global, eq_start, neq;
   PetscInt   nfixed_global;
+  PetscInt   nlag_global; /* RBE3 Lagrange-multiplier equations (no node, no DOF; last in their rank's block) */
   PetscBool *eq_boundary; /* [neq] the equation is a boundary (interface) DOF */
   PetscInt   nboundary_global;
   /* elements assigned to this rank (self-contained packets) */
@@ -211,9 +225,12 @@ typedef struct {
   Mat            A;
   PetscLogDouble factor_time; /* seconds of the numeric factorization */
   PetscInt       nfactor;     /* numeric factorizations done (must stay 1) */
+  PetscInt       nlag;        /* RBE3 multiplier equations in A (0: A is SPD) */
 } CmsFactor;
 
-PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], CmsTimer *timer, CmsFactor *f);
+/* nlag > 0: A is the saddle-point matrix of a model with nlag RBE3 multipliers, positive definite
+   on its constraints (symmetric-indefinite factorization, inertia checked). */
+PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTimer *timer, CmsFactor *f);
 PetscErrorCode CmsOrderingRegister(void);
 /* X = A^{-1} B for dense B, X (same layout), in blocks of at most block_size columns. */
 PetscErrorCode CmsFactorMatSolve(CmsFactor *f, Mat B, Mat X, PetscInt block_size, const char what[]);
@@ -289,6 +306,7 @@ struct _n_CmsReduction {
   PetscReal dependent_tol; /* drop reduced-mass directions with s_i <= tol * s_max */
   PetscReal ortho_cond;    /* above this condition number of the scaled Mhat, orthonormalize at the full level */
   PetscReal shift_rel;     /* modal: shift sigma = -shift_rel * mean(diag K / diag M) */
+  PetscInt  nlag;          /* RBE3 multiplier equations of K (interior, zero mass) */
   PetscInt  max_rigid;     /* more zero modes than this is a mechanism (error) */
   PetscBool check;         /* a posteriori full-model residuals of the final modes */
   PetscReal fmax;          /* -cms_fmax: every normal mode below it (Hz); 0 = off */

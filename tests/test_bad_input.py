@@ -86,8 +86,13 @@ def main():
             ("spider on an unknown group", ["-mesh", BAR, "-spider", "end_c", "-interface", "end_a"] + MAT, 2, "end_c"),
             ("spider on an empty group", ["-mesh", SPG, "-spider", "far", "-interface", "far"] + MAT, 2, 'spider group "far" has no node'),
             ("overlapping spiders", ["-mesh", SPG, "-spider", "xmax,xmax_edge", "-interface", "xmax"] + MAT, 2, '"xmax" and "xmax_edge" overlap'),
-            # RBE3 is not implemented: a bad option value for this version (README: options -> 2)
-            ("rbe3 spider", ["-mesh", BAR, "-spider", "end_a:rbe3", "-interface", "end_a"] + MAT, 2, "rbe3"),
+            # RBE3: collinear nodes (an edge group: the reference rotation is undefined), weights
+            ("rbe3 spider on collinear nodes", ["-mesh", SPG, "-spider", "xmax_edge:rbe3", "-interface", "xmax_edge"] + MAT, 2, "collinear"),
+            ("rbe3 area weights without faces", ["-mesh", SPG, "-spider", "xmax_edge:rbe3", "-spider_xmax_edge_weights", "area", "-interface", "xmax_edge"] + MAT, 2, "no solid element face"),
+            ("rbe3 unknown weighting", ["-mesh", BAR, "-spider", "end_a:rbe3", "-spider_end_a_weights", "volume", "-interface", "end_a"] + MAT, 2, "unknown RBE3 weighting"),
+            ("weights on an rbe2 spider", ["-mesh", BAR, "-spider", "end_a", "-spider_end_a_weights", "area", "-interface", "end_a"] + MAT, 2, "RBE3 spiders only"),
+            ("rbe3 interface on a mechanism", ["-mesh", os.path.join(MESHES, "mechanism.msh"), "-spider", "face_a:rbe3", "-interface", "face_a", "-cms_method", "cb", "-cms_nmodes", "4"] + MAT, 3, "RBE3 constraints"),
+            ("overlapping rbe3 and rbe2 spiders", ["-mesh", SPG, "-spider", "xmax:rbe3,xmax_edge", "-interface", "xmax"] + MAT, 2, '"xmax" and "xmax_edge" overlap'),
             ("unknown spider type", ["-mesh", BAR, "-spider", "end_a:rbe5", "-interface", "end_a"] + MAT, 2, "rbe5"),
             ("fix of a dependent node's group", ["-mesh", SPG, "-spider", "xmax", "-fix", "xmax_edge", "-cms_method", "modal"] + MAT, 2, '-fix group "xmax_edge"'),
             ("interface on a dependent node's group", ["-mesh", SPG, "-spider", "xmax", "-interface", "xmax_edge"] + MAT, 2, '-interface group "xmax_edge"'),

@@ -101,6 +101,7 @@ static PetscErrorCode RunStages(CmsModel model, CmsReduction red, PetscLogDouble
   PetscCall(CmsModelGetBoundaryIS(model, &is_b));
   PetscCall(CmsModelGetSignWeights(model, &w));
   PetscCall(CmsReductionSetOperators(red, model->K, model->M, is_b, w));
+  red->nlag = model->nlag_global;
   PetscCall(ISDestroy(&is_b));
   PetscCall(VecDestroy(&w));
   {

@@ -83,6 +83,20 @@ static PetscErrorCode ElementMatrices(CmsModel model, PetscInt e, PetscReal Ke[]
       }
     *mass = p->m;
   } break;
+  case CMS_ELEM_RBE3: { /* constraint rows lag_scale (u_s - sum_d C_d u_d) = 0 and their transposes */
+    const CmsSpider *sp = &model->spiders[model->elem_mat[e]];
+    PetscReal        a  = sp->lag_scale, C[18];
+    for (PetscInt i = 0; i < nk * nk; i++) Ke[i] = Me[i] = 0;
+    if (nk == 12) /* (reference node, multipliers) */
+      for (PetscInt k = 0; k < 6; k++) Ke[k * 12 + 6 + k] = Ke[(6 + k) * 12 + k] = a;
+    else { /* (group node d: u_d, multipliers), weight in the multiplier slot */
+      const PetscReal r[3] = {x[0] - sp->x[0], x[1] - sp->x[1], x[2] - sp->x[2]};
+      CmsElemRbe3Coupling(sp->Ainv, x[3], r, C);
+      for (PetscInt k = 0; k < 6; k++)
+        for (PetscInt c = 0; c < 3; c++) Ke[c * 9 + 3 + k] = Ke[(3 + k) * 9 + c] = -a * C[3 * k + c];
+    }
+    *mass = 0;
+  } break;
   default: {
     PetscReal vol;
     PetscCall(CmsElemSolidMatrices(model->elem_type[e], x, &model->mat[model->elem_mat[e]], Ke, Me, &vol));

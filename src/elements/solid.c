@@ -8,7 +8,7 @@
 #include "cms_element.h"
 #include "cms_quadrature.h"
 
-const char *const CmsElemTypeNames[] = {"tet4", "tet10", "hex8", "hex20", "wedge6", "beam2", "point", "CmsElemType", "CMS_ELEM_", NULL};
+const char *const CmsElemTypeNames[] = {"tet4", "tet10", "hex8", "hex20", "wedge6", "beam2", "point", "rbe3", "CmsElemType", "CMS_ELEM_", NULL};
 
 /* Largest Gmsh element type number (MSH_MAX_NUM in Gmsh's GmshDefines.h) */
 #define GMSH_MAX_TYPE 140

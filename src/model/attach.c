@@ -1,5 +1,5 @@
-/* Attachment points and non-solid parts of the model, from options: RBE2 spiders
-   (-spider group:rbe2,...), beams (-beams group,... with -beam_<group>_A ...) and point masses
+/* Attachment points and non-solid parts of the model, from options: RBE2 and RBE3 spiders
+   (-spider group:rbe2,group:rbe3,...), beams (-beams group,... with -beam_<group>_A ...) and point masses
    (-pointmass group,... with -pointmass_<group>_m ...); and the element transformation that
    eliminates the dependent nodes of RBE2 spiders. */
 #include "flexcms.h"
@@ -44,7 +44,7 @@ PetscErrorCode CmsModelAttachmentsSetFromOptions(CmsModel model)
 
   PetscFunctionBeginUser;
   PetscOptionsBegin(model->comm, NULL, "flexcms attachments, beams, point masses", NULL);
-  PetscCall(PetscOptionsStringArray("-spider", "Spiders: group[:rbe2],...: a 6-DOF attachment node tied to the group's nodes (-spider_<group>_point x,y,z or -spider_<group>_node tag; default: the centroid)", NULL, specs, &n, &set));
+  PetscCall(PetscOptionsStringArray("-spider", "Spiders: group[:rbe2|rbe3],...: a 6-DOF attachment node tied rigidly (rbe2) or by the weighted average (rbe3, -spider_<group>_weights uniform|area) to the group's nodes (-spider_<group>_point x,y,z or -spider_<group>_node tag; default: the (weighted) centroid)", NULL, specs, &n, &set));
   if (set) {
     PetscCall(PetscFree(model->spiders));
     PetscCall(PetscCalloc1(n, &model->spiders));
@@ -60,9 +60,8 @@ PetscErrorCode CmsModelAttachmentsSetFromOptions(CmsModel model)
         PetscCall(PetscStrcasecmp(colon + 1, "rbe3", &rbe3));
         PetscCheck(rbe2 || rbe3, model->comm, PETSC_ERR_USER_INPUT, "-spider %s:%s: unknown spider type (use rbe2 or rbe3)", specs[i], colon + 1);
       }
-      PetscCheck(!rbe3, model->comm, PETSC_ERR_USER_INPUT, "-spider %s:rbe3: RBE3 spiders are not implemented yet; use rbe2", specs[i]);
       PetscCall(PetscStrncpy(sp->group, specs[i], CMS_NAME_LEN));
-      sp->type      = CMS_SPIDER_RBE2;
+      sp->type      = rbe3 ? CMS_SPIDER_RBE3 : CMS_SPIDER_RBE2;
       sp->mesh_node = -1;
       for (PetscInt j = 0; j < i; j++) {
         PetscBool same;
@@ -103,6 +102,18 @@ PetscErrorCode CmsModelAttachmentsSetFromOptions(CmsModel model)
     PetscBool  set_node;
 
     PetscCall(GetGroupRealArray("spider", sp->group, "point", 3, sp->x, &sp->has_point));
+    {
+      char      on[CMS_NAME_LEN], opt[CMS_NAME_LEN + 64], wt[32] = "uniform";
+      PetscBool got, uni, area;
+      CmsOptionName(sp->group, on, sizeof(on));
+      PetscCall(PetscSNPrintf(opt, sizeof(opt), "-spider_%s_weights", on));
+      PetscCall(PetscOptionsGetString(NULL, NULL, opt, wt, sizeof(wt), &got));
+      PetscCall(PetscStrcasecmp(wt, "uniform", &uni));
+      PetscCall(PetscStrcasecmp(wt, "area", &area));
+      PetscCheck(uni || area, model->comm, PETSC_ERR_USER_INPUT, "%s %s: unknown RBE3 weighting (use uniform or area)", opt, wt);
+      PetscCheck(!got || sp->type == CMS_SPIDER_RBE3, model->comm, PETSC_ERR_USER_INPUT, "%s: weights apply to RBE3 spiders only (-spider %s:rbe3)", opt, sp->group);
+      sp->weights = area ? CMS_RBE3_AREA : CMS_RBE3_UNIFORM;
+    }
     PetscCall(GetGroupReal("spider", sp->group, "node", &tag, &set_node));
     if (set_node) {
       PetscCheck(!sp->has_point, model->comm, PETSC_ERR_USER_INPUT, "spider \"%s\": give -spider_%s_point or -spider_%s_node, not both", sp->group, sp->group, sp->group);

@@ -76,7 +76,7 @@ typedef struct {
   PetscReal   *node_buf_r;   /* coords */
   PetscInt    *elem_buf_i;   /* per element: type, prop, id, nen, kc, dep[nen], eq[kc*nen] */
   PetscReal   *elem_buf_r;   /* coords[3*nen] */
-  PetscInt     globals[8];   /* nnodes, neq, nfixed, nboundary, nelems, nbeams, npoints */
+  PetscInt     globals[8];   /* nnodes, neq, nfixed, nboundary, nelems, nbeams, npoints, nlag */
   PetscInt    *node_count, *eq_count;
   PetscInt     type_count[CMS_ELEM_NTYPES];
   PetscReal    point_mass;   /* total of the point masses */
@@ -93,11 +93,56 @@ static PetscErrorCode FindGroup(CmsModel model, const CmsMesh *mesh, const char 
   PetscFunctionReturn(0);
 }
 
+/* RBE3 weights of the group's nodes (in group order): 1 each, or the tributary area: every solid
+   element face whose nodes are all in the group shares its (flat, corner-node) area equally
+   among its nodes. */
+static PetscErrorCode Rbe3Weights(CmsModel model, const CmsMesh *mesh, PetscInt s, const CmsGroup *grp, const PetscInt in_sp[], PetscReal w[])
+{
+  const CmsSpider *sp = &model->spiders[s];
+  PetscInt        *pos;
+
+  PetscFunctionBeginUser;
+  for (PetscInt k = 0; k < grp->nnodes; k++) w[k] = sp->weights == CMS_RBE3_UNIFORM ? 1.0 : 0.0;
+  if (sp->weights == CMS_RBE3_UNIFORM) PetscFunctionReturn(0);
+  PetscCall(PetscMalloc1(mesh->nnodes, &pos));
+  for (PetscInt k = 0; k < grp->nnodes; k++) pos[grp->nodes[k]] = k;
+  for (PetscInt e = 0; e < mesh->nelems; e++) {
+    const PetscInt *en = &mesh->elem_nodes[mesh->elem_ptr[e]];
+    PetscInt        nf, nc[6], nfn[6], fn[6][8];
+    PetscCall(CmsElemFaces(mesh->elem_type[e], &nf, nc, nfn, fn));
+    for (PetscInt f = 0; f < nf; f++) {
+      PetscBool        in = PETSC_TRUE;
+      PetscReal        a[3], b[3], area;
+      const PetscReal *x0, *x1, *x2, *x3;
+      for (PetscInt k = 0; k < nfn[f] && in; k++) in = (PetscBool)(in_sp[en[fn[f][k]]] == s);
+      if (!in) continue;
+      x0 = &mesh->coords[3 * en[fn[f][0]]];
+      x1 = &mesh->coords[3 * en[fn[f][1]]];
+      x2 = &mesh->coords[3 * en[fn[f][2]]];
+      x3 = nc[f] == 4 ? &mesh->coords[3 * en[fn[f][3]]] : x0;
+      for (PetscInt d = 0; d < 3; d++) { /* triangle: (x1-x0) x (x2-x0); quad: the diagonals (x2-x0) x (x3-x1) */
+        a[d] = nc[f] == 4 ? x2[d] - x0[d] : x1[d] - x0[d];
+        b[d] = nc[f] == 4 ? x3[d] - x1[d] : x2[d] - x0[d];
+      }
+      area = 0.5 * PetscSqrtReal(PetscSqr(a[1] * b[2] - a[2] * b[1]) + PetscSqr(a[2] * b[0] - a[0] * b[2]) + PetscSqr(a[0] * b[1] - a[1] * b[0]));
+      for (PetscInt k = 0; k < nfn[f]; k++) w[pos[en[fn[f][k]]]] += area / nfn[f];
+    }
+  }
+  PetscCall(PetscFree(pos));
+  {
+    PetscReal tot = 0;
+    for (PetscInt k = 0; k < grp->nnodes; k++) tot += w[k];
+    PetscCheck(tot > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "RBE3 spider \"%s\": no solid element face lies in the group, so tributary-area weights are undefined; use -spider_%s_weights uniform", sp->group, sp->group);
+  }
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, PetscMPIInt size, RootPackets *P, CmsTimer *timer)
 {
   PetscMPIInt *epart, *npart;
   PetscInt     nn0 = mesh->nnodes, nsp = model->nspiders, nn = nn0, ne, neq = 0, nfixed = 0, nbound = 0, npoints = 0, max_id = 0;
-  PetscInt    *fixmask, *newidx, *order, *node_eq, *ncomp, *dep, *attach, *eptr, *eind, *sp_node, *pm_of;
+  PetscInt    *fixmask, *newidx, *order, *node_eq, *ncomp, *dep, *attach, *eptr, *eind, *sp_node, *pm_of, *in_sp, nlag = 0;
+  PetscReal  **rbe3_w;
   PetscBool   *iface;
   PetscReal   *xyz;
   PetscInt    *ids;
@@ -132,10 +177,12 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
     } else sp_node[s] = nn++;
   }
   PetscCall(PetscMalloc7(nn, &ids, 3 * nn, &xyz, nn, &ncomp, nn, &dep, nn, &attach, nn, &fixmask, nn, &iface));
-  PetscCall(PetscMalloc1(nn, &pm_of));
+  PetscCall(PetscMalloc2(nn, &pm_of, nn, &in_sp));
+  PetscCall(PetscCalloc1(PetscMax(nsp, 1), &rbe3_w));
   for (PetscInt n = 0; n < nn; n++) {
     ncomp[n]  = 3;
     dep[n]    = -1;
+    in_sp[n]  = -1;
     attach[n] = -1;
     pm_of[n]  = -1;
     if (n < nn0) {
@@ -156,12 +203,40 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
     PetscCheck(grp->nnodes > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "spider group \"%s\" has no node of the model", sp->group);
     for (PetscInt k = 0; k < grp->nnodes; k++) {
       PetscInt n = grp->nodes[k];
-      PetscCheck(dep[n] < 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "spiders \"%s\" and \"%s\" overlap: node %" PetscInt_FMT " is in both groups", model->spiders[dep[n]].group, sp->group, mesh->node_ids[n]);
+      PetscCheck(in_sp[n] < 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "spiders \"%s\" and \"%s\" overlap: node %" PetscInt_FMT " is in both groups", model->spiders[in_sp[n]].group, sp->group, mesh->node_ids[n]);
       PetscCheck(n != sp_node[s], PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "spider \"%s\": its independent node %" PetscInt_FMT " is in its own group", sp->group, mesh->node_ids[n]);
-      dep[n] = s;
+      in_sp[n] = s;
+      if (sp->type == CMS_SPIDER_RBE2) dep[n] = s;
       for (PetscInt d = 0; d < 3; d++) c[d] += mesh->coords[3 * n + d] / grp->nnodes;
     }
-    sp->ndep = grp->nnodes;
+    sp->ndep   = grp->nnodes;
+    sp->lag_eq = -1;
+    if (sp->type == CMS_SPIDER_RBE3) {
+      PetscReal *xg, radius, cw[3] = {0, 0, 0};
+      PetscCall(PetscMalloc1(grp->nnodes, &rbe3_w[s]));
+      PetscCall(PetscMalloc1(3 * grp->nnodes, &xg));
+      PetscCall(Rbe3Weights(model, mesh, s, grp, in_sp, rbe3_w[s]));
+      for (PetscInt k = 0; k < grp->nnodes; k++)
+        for (PetscInt d = 0; d < 3; d++) xg[3 * k + d] = mesh->coords[3 * grp->nodes[k] + d];
+      for (PetscInt k = 0; k < grp->nnodes; k++)
+        for (PetscInt d = 0; d < 3; d++) cw[d] += rbe3_w[s][k] * xg[3 * k + d];
+      /* default reference point: the weighted centroid (translation = the weighted average) */
+      if (sp_node[s] >= nn0 && !sp->has_point) {
+        PetscReal ws = 0;
+        for (PetscInt k = 0; k < grp->nnodes; k++) ws += rbe3_w[s][k];
+        for (PetscInt d = 0; d < 3; d++) c[d] = ws > 0 ? cw[d] / ws : c[d];
+      }
+      {
+        const PetscReal *xs = sp_node[s] >= nn0 ? (sp->has_point ? sp->x : c) : &mesh->coords[3 * sp_node[s]];
+        PetscErrorCode   ierr = CmsElemRbe3Fit(grp->nnodes, xg, rbe3_w[s], xs, sp->group, sp->Ainv, &sp->wsum, &radius);
+        PetscCall(PetscFree(xg));
+        PetscCall(ierr);
+      }
+      /* constraint rows of the order of the stiffness entries: E_max times the patch radius */
+      sp->lag_scale = 0;
+      for (PetscInt m = 0; m < model->nmat; m++) sp->lag_scale = PetscMax(sp->lag_scale, model->mat[m].E);
+      sp->lag_scale *= radius;
+    }
     if (sp_node[s] >= nn0) {
       if (!sp->has_point)
         for (PetscInt d = 0; d < 3; d++) sp->x[d] = c[d];
@@ -171,8 +246,8 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
       for (PetscInt d = 0; d < 3; d++) sp->x[d] = mesh->coords[3 * sp_node[s] + d];
     /* RBE2: the dependents must determine all three rotations of the spider node: some
        dependent has rotations itself (a beam node), or the translational ones are not all on
-       one line through the spider point */
-    PetscBool rot_dep = PETSC_FALSE;
+       one line through the spider point (RBE3: checked by its fit above) */
+    PetscBool rot_dep = (PetscBool)(sp->type == CMS_SPIDER_RBE3);
     for (PetscInt k = 0; k < grp->nnodes; k++) rot_dep = (PetscBool)(rot_dep || ncomp[grp->nodes[k]] == 6);
     if (!rot_dep) {
       PetscReal J[9] = {0}, w[3], work[16];
@@ -317,6 +392,14 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
         if (iface[n]) nbound++;
       }
     }
+    if (k == nn - 1 || npart[order[k + 1]] != npart[n]) /* the rank's last node: then its RBE3 multipliers */
+      for (PetscInt s = 0; s < nsp; s++)
+        if (model->spiders[s].type == CMS_SPIDER_RBE3 && npart[sp_node[s]] == npart[n]) {
+          model->spiders[s].lag_eq = neq;
+          neq += 6;
+          nlag += 6;
+          P->eq_count[npart[n]] += 6;
+        }
   }
   PetscCheck(neq > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "every DOF of mesh %s is fixed", model->mesh_path);
   for (PetscInt s = 0; s < nsp; s++)
@@ -377,6 +460,21 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
       P->ereal[epart[e]] += 3 * nen;
       P->type_count[etype[e]]++;
     }
+    /* RBE3 constraint elements: (node, multipliers 0-2, 3-5) on the node's rank, (reference
+       node, multipliers) on the reference's rank; not counted as mesh elements */
+    for (PetscInt s = 0; s < nsp; s++) {
+      const CmsGroup *grp;
+      PetscInt        g;
+      if (model->spiders[s].type != CMS_SPIDER_RBE3) continue;
+      PetscCall(CmsMeshFindGroup(mesh, model->spiders[s].group, &g));
+      grp = &mesh->groups[g];
+      for (PetscInt k = 0; k < grp->nnodes; k++) {
+        P->eint[npart[grp->nodes[k]]] += 5 + 3 + 3 * 3;
+        P->ereal[npart[grp->nodes[k]]] += 9;
+      }
+      P->eint[npart[sp_node[s]]] += 5 + 2 + 2 * 6;
+      P->ereal[npart[sp_node[s]]] += 6;
+    }
     PetscCall(PetscMalloc2(size, &ioff, size, &roff));
     for (PetscMPIInt r = 0; r < size; r++) {
       ioff[r] = ni;
@@ -405,6 +503,36 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
       ioff[r] += 5 + nen + kc * nen;
       roff[r] += 3 * nen;
     }
+    for (PetscInt s = 0; s < nsp; s++) {
+      const CmsSpider *sp = &model->spiders[s];
+      const CmsGroup  *grp;
+      PetscInt         g;
+      if (sp->type != CMS_SPIDER_RBE3) continue;
+      PetscCall(CmsMeshFindGroup(mesh, sp->group, &g));
+      grp = &mesh->groups[g];
+      for (PetscInt k = 0; k <= grp->nnodes; k++) {
+        PetscBool  ref = (PetscBool)(k == grp->nnodes);
+        PetscInt   n = ref ? sp_node[s] : grp->nodes[k], r = npart[n], nen = ref ? 2 : 3, kc = ref ? 6 : 3;
+        PetscInt  *bi = &P->elem_buf_i[ioff[r]];
+        PetscReal *br = &P->elem_buf_r[roff[r]];
+
+        bi[0] = CMS_ELEM_RBE3;
+        bi[1] = s;
+        bi[2] = ids[n];
+        bi[3] = nen;
+        bi[4] = kc;
+        for (PetscInt a = 0; a < nen; a++) bi[5 + a] = -1;
+        for (PetscInt c = 0; c < kc; c++) bi[5 + nen + c] = node_eq[n * CMS_MAX_COMP + c];
+        for (PetscInt c = 0; c < 6; c++) bi[5 + nen + kc + c] = sp->lag_eq + c;
+        for (PetscInt d = 0; d < 3 * nen; d++) br[d] = 0;
+        for (PetscInt d = 0; d < 3; d++) br[d] = xyz[3 * n + d];
+        if (!ref) br[3] = rbe3_w[s][k]; /* the multiplier slots carry the node's weight */
+        else
+          for (PetscInt d = 0; d < 3; d++) br[3 + d] = sp->x[d];
+        ioff[r] += 5 + nen + kc * nen;
+        roff[r] += 3 * nen;
+      }
+    }
     PetscCall(PetscFree2(ioff, roff));
     PetscCall(PetscFree5(etype, eprop, eid, enodes_ptr, enodes));
   }
@@ -415,11 +543,14 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
   P->globals[4] = mesh->nelems;
   P->globals[5] = mesh->nlines;
   P->globals[6] = npoints;
+  P->globals[7] = nlag;
   PetscCall(PetscFree2(eptr, eind));
   PetscCall(PetscFree3(newidx, order, node_eq));
   PetscCall(PetscFree2(epart, npart));
   PetscCall(PetscFree7(ids, xyz, ncomp, dep, attach, fixmask, iface));
-  PetscCall(PetscFree(pm_of));
+  PetscCall(PetscFree2(pm_of, in_sp));
+  for (PetscInt s = 0; s < nsp; s++) PetscCall(PetscFree(rbe3_w[s]));
+  PetscCall(PetscFree(rbe3_w));
   PetscCall(PetscFree(sp_node));
   PetscCall(CmsStagePop(timer));
   PetscFunctionReturn(0);
@@ -594,6 +725,7 @@ PetscErrorCode CmsModelSetUp(CmsModel model, CmsTimer *timer)
   model->nelems_global    = P.globals[4];
   model->nbeams_global    = P.globals[5];
   model->npoints_global   = P.globals[6];
+  model->nlag_global      = P.globals[7];
   model->mass_points      = P.point_mass;
   PetscCall(PetscArraycpy(model->elem_type_count, P.type_count, CMS_ELEM_NTYPES));
   PetscCallMPI(MPI_Scatter(P.node_count, 1, MPIU_INT, &model->nnodes, 1, MPIU_INT, 0, model->comm));
@@ -627,6 +759,7 @@ PetscErrorCode CmsModelSetUp(CmsModel model, CmsTimer *timer)
         }
       }
     }
+    for (; k < model->neq; k++) model->eq_boundary[k] = PETSC_FALSE; /* RBE3 multipliers */
     PetscCall(PetscArraycpy(model->coords, (PetscReal *)buf_r, 3 * model->nnodes));
   }
   PetscCall(PetscFree(buf_i));
@@ -674,6 +807,7 @@ PetscErrorCode CmsModelGetSignWeights(CmsModel model, Vec *w)
 
   PetscFunctionBeginUser;
   PetscCall(VecCreateMPI(model->comm, model->neq, model->neq_global, w));
+  PetscCall(VecZeroEntries(*w));
   PetscCall(VecGetArray(*w, &a));
   for (PetscInt n = 0; n < model->nnodes; n++)
     for (PetscInt c = 0; c < model->node_ncomp[n]; c++) {

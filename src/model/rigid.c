@@ -17,6 +17,8 @@ PetscErrorCode CmsModelGetRigidBodyModes(CmsModel model, Mat *R)
   PetscCall(MatCreateDense(model->comm, model->neq, PETSC_DECIDE, model->neq_global, 6, NULL, R));
   PetscCall(MatDenseGetLDA(*R, &ld));
   PetscCall(MatDenseGetArrayWrite(*R, &r));
+  for (PetscInt j = 0; j < 6; j++) /* rows without a node (RBE3 multipliers) stay zero */
+    for (PetscInt k = 0; k < model->neq; k++) r[k + j * ld] = 0;
   for (PetscInt a = 0; a < model->nnodes; a++) {
     const PetscReal x[3] = {model->coords[3 * a] - c[0], model->coords[3 * a + 1] - c[1], model->coords[3 * a + 2] - c[2]};
     for (PetscInt i = 0; i < model->node_ncomp[a]; i++) {

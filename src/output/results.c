@@ -128,7 +128,18 @@ static PetscErrorCode WriteMeshAndDofs(CmsH5 h5, CmsModel model, const CmsNodeSe
       PetscInt d2[2] = {ns, 3};
       PetscCall(CmsH5WriteRealReplicated(h5, "/spiders/position", 2, d2, sx));
     }
-    PetscCall(CmsH5SetAttrString(h5, "/spiders", "type", "rbe2"));
+    {
+      const char **types;
+      PetscInt     nrbe3 = 0;
+      PetscCall(PetscMalloc1(ns, &types));
+      for (PetscInt q = 0; q < ns; q++) {
+        types[q] = model->spiders[q].type == CMS_SPIDER_RBE3 ? (model->spiders[q].weights == CMS_RBE3_AREA ? "rbe3_area" : "rbe3") : "rbe2";
+        nrbe3 += model->spiders[q].type == CMS_SPIDER_RBE3;
+      }
+      PetscCall(CmsH5WriteStrings(h5, "/spiders/type", ns, types));
+      PetscCall(CmsH5SetAttrString(h5, "/spiders", "type", nrbe3 == 0 ? "rbe2" : (nrbe3 == ns ? "rbe3" : "mixed")));
+      PetscCall(PetscFree(types));
+    }
     PetscCall(PetscFree3(sid, names, sx));
   }
   PetscFunctionReturn(0);
@@ -175,7 +186,11 @@ static PetscErrorCode WriteAttributes(CmsH5 h5, CmsModel model, CmsReduction red
   iv = size;
   PetscCall(CmsH5SetAttrInt(h5, "/", "ranks", 1, &iv));
   PetscCall(CmsH5SetAttrInt(h5, "/", "boundary_dofs", 1, &red->nb));
-  PetscCall(CmsH5SetAttrInt(h5, "/", "free_dofs", 1, &model->neq_global));
+  {
+    PetscInt nfree = model->neq_global - model->nlag_global;
+    PetscCall(CmsH5SetAttrInt(h5, "/", "free_dofs", 1, &nfree));
+    PetscCall(CmsH5SetAttrInt(h5, "/", "rbe3_multipliers", 1, &model->nlag_global));
+  }
   PetscCall(CmsH5SetAttrInt(h5, "/", "fixed_dofs", 1, &model->nfixed_global));
   PetscCall(CmsH5SetAttrInt(h5, "/", "nmodes_requested", 1, &red->nmodes));
   PetscCall(CmsH5SetAttrReal(h5, "/", "fmax", 1, &red->fmax));

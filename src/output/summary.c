@@ -28,7 +28,8 @@ PetscErrorCode CmsSummaryPrint(MPI_Comm comm, CmsModel model, CmsReduction red, 
         PetscCall(PetscSNPrintf(b, sizeof(b), "%s%" PetscInt_FMT " %s", raw[0] ? " + " : "", cnt[k], CmsRawKindNames[k]));
         PetscCall(PetscStrlcat(raw, b, sizeof(raw)));
       }
-    PetscCall(PetscPrintf(comm, "  DOF: %" PetscInt_FMT " free, %" PetscInt_FMT " fixed, %" PetscInt_FMT " boundary; raw basis %" PetscInt_FMT " (%s), final %" PetscInt_FMT " modes\n", model->neq_global, model->nfixed_global, model->nboundary_global, red->nr, raw, red->nf));
+    PetscCall(PetscPrintf(comm, "  DOF: %" PetscInt_FMT " free, %" PetscInt_FMT " fixed, %" PetscInt_FMT " boundary; raw basis %" PetscInt_FMT " (%s), final %" PetscInt_FMT " modes\n", model->neq_global - model->nlag_global, model->nfixed_global, model->nboundary_global, red->nr, raw, red->nf));
+    if (model->nlag_global) PetscCall(PetscPrintf(comm, "  RBE3: %" PetscInt_FMT " Lagrange-multiplier equations (6 per RBE3 spider; saddle-point factorizations, inertia checked)\n", model->nlag_global));
   }
   {
     char line[PETSC_MAX_PATH_LEN + 256];

@@ -33,7 +33,7 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
     PetscCheck(nm <= ni, comm, PETSC_ERR_USER_INPUT, "-cms_fmax: %" PetscInt_FMT " fixed-boundary modes exceed the %" PetscInt_FMT " interior DOF", nm, ni);
   }
 
-  PetscCall(CmsFactorCreate(Kii, "factor_", timer, &f));
+  PetscCall(CmsFactorCreate(Kii, "factor_", red->nlag, timer, &f));
   PetscCall(CmsProgress(comm, "factorization of K_ii (%" PetscInt_FMT " DOF): %.2f s", ni, f.factor_time));
 
   /* constraint modes: K_ii Psi = -K_ib, in blocks of right-hand sides */

@@ -12,6 +12,7 @@ PetscErrorCode CmsReductionAutoShift(CmsReduction red, PetscReal *sigma)
   const PetscScalar *k, *m;
   PetscInt           n, N;
   PetscReal          s = 0;
+  PetscInt           nm = 0;
 
   PetscFunctionBeginUser;
   PetscCall(MatCreateVecs(red->K, &dk, NULL));
@@ -23,13 +24,17 @@ PetscErrorCode CmsReductionAutoShift(CmsReduction red, PetscReal *sigma)
   PetscCall(VecGetArrayRead(dk, &k));
   PetscCall(VecGetArrayRead(dm, &m));
   for (PetscInt i = 0; i < n; i++) {
-    PetscCheck(PetscRealPart(m[i]) > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "mass matrix has a non-positive diagonal entry at equation %" PetscInt_FMT, i);
+    PetscCheck(PetscRealPart(m[i]) >= 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "mass matrix has a negative diagonal entry at equation %" PetscInt_FMT, i);
+    if (PetscRealPart(m[i]) == 0) continue; /* massless: RBE3 multipliers and reference nodes */
     s += PetscRealPart(k[i]) / PetscRealPart(m[i]);
+    nm++;
   }
   PetscCall(VecRestoreArrayRead(dk, &k));
   PetscCall(VecRestoreArrayRead(dm, &m));
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &s, 1, MPIU_REAL, MPIU_SUM, red->comm));
-  *sigma = -red->shift_rel * s / N;
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &nm, 1, MPIU_INT, MPI_SUM, red->comm));
+  PetscCheck(nm > 0, red->comm, PETSC_ERR_USER_INPUT, "the mass matrix has no positive diagonal entry (of %" PetscInt_FMT " equations)", N);
+  *sigma = -red->shift_rel * s / nm;
   PetscCall(VecDestroy(&dk));
   PetscCall(VecDestroy(&dm));
   PetscFunctionReturn(0);
@@ -45,7 +50,7 @@ PetscErrorCode CmsReductionFactorShifted(CmsReduction red, CmsTimer *timer, Mat 
   PetscCall(CmsReductionAutoShift(red, &red->shift));
   PetscCall(MatDuplicate(red->K, MAT_COPY_VALUES, A));
   PetscCall(MatAXPY(*A, -red->shift, red->M, SAME_NONZERO_PATTERN));
-  PetscCall(CmsFactorCreate(*A, "factor_", timer, f));
+  PetscCall(CmsFactorCreate(*A, "factor_", red->nlag, timer, f));
   PetscCall(CmsProgress(red->comm, "factorization of K - sigma M (%" PetscInt_FMT " DOF, sigma = %g): %.2f s", N, (double)red->shift, f->factor_time));
   PetscFunctionReturn(0);
 }

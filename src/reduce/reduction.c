@@ -312,6 +312,7 @@ PetscErrorCode CmsReductionModesBelowFmax(CmsReduction red, Mat A, Mat B, PetscI
   PetscFunctionBeginUser;
   if (red->fmax <= 0) PetscFunctionReturn(0);
   PetscCall(CmsSturmCount(A, B, PetscSqr(2 * PETSC_PI * red->fmax), &count));
+  count -= red->nlag; /* each RBE3 multiplier adds one negative pivot (A - lambda B is a saddle point) */
   red->sturm_count = count;
   *nmodes          = count - nexclude;
   PetscCall(CmsProgress(red->comm, "Sturm count: %" PetscInt_FMT " eigenvalues below %g Hz", count, (double)red->fmax));

@@ -289,6 +289,13 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
     PetscCall(MatDenseRestoreArrayWrite(W, &x));
     PetscCall(MatAssemblyBegin(W, MAT_FINAL_ASSEMBLY));
     PetscCall(MatAssemblyEnd(W, MAT_FINAL_ASSEMBLY));
+    if (f->nlag) { /* RBE3 multipliers (massless, constrained): start in the range of S, W <- S W */
+      Mat MW0;
+      PetscCall(CmsMatMatMult(B, W, MAT_INITIAL_MATRIX, &MW0));
+      PetscCall(KSPMatSolve(f->ksp, MW0, W));
+      PetscCall(MatDestroy(&MW0));
+      nsolve += o.b;
+    }
     if (D) PetscCall(ProjectOut(W, D, MD, C, NULL, 0));
     PetscCall(CmsMatMatMult(B, W, MAT_INITIAL_MATRIX, &MW));
     PetscCall(SVQB(W, MW, 1e-14, 0.0, R, o.b, &k, NULL));

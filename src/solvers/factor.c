@@ -3,7 +3,7 @@
 #include "flexcms.h"
 #include <petscblaslapack.h>
 
-PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], CmsTimer *timer, CmsFactor *f)
+PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTimer *timer, CmsFactor *f)
 {
   PC             pc;
   PetscLogDouble t0, t1;
@@ -12,10 +12,22 @@ PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], CmsTimer *timer, CmsF
   PetscCall(CmsOrderingRegister());
   PetscCall(PetscMemzero(f, sizeof(*f)));
   PetscCall(CmsStagePush(timer, CMS_STAGE_FACTOR));
-  f->A = A;
+  f->A    = A;
+  f->nlag = nlag;
   PetscCall(PetscObjectReference((PetscObject)A));
   PetscCall(MatSetOption(A, MAT_SYMMETRIC, PETSC_TRUE));
-  PetscCall(MatSetOption(A, MAT_SPD, PETSC_TRUE));
+  /* SPD: Cholesky without pivoting (MUMPS SYM = 1); with RBE3 multipliers the matrix is a
+     saddle point: LDL^T with pivoting (SYM = 2), and its inertia must be exactly nlag negative
+     pivots (positive definite on the constraint space), which needs ICNTL(13) = 1 and ICNTL(24) = 1 */
+  PetscCall(MatSetOption(A, MAT_SPD, nlag ? PETSC_FALSE : PETSC_TRUE));
+  if (nlag)
+    for (PetscInt k = 0; k < 2; k++) {
+      char      opt[256];
+      PetscBool set;
+      PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%smat_mumps_icntl_%s", prefix, k ? "24" : "13"));
+      PetscCall(PetscOptionsHasName(NULL, NULL, opt, &set));
+      if (!set) PetscCall(PetscOptionsSetValue(NULL, opt, "1"));
+    }
   PetscCall(KSPCreate(PetscObjectComm((PetscObject)A), &f->ksp));
   PetscCall(KSPSetOptionsPrefix(f->ksp, prefix));
   PetscCall(KSPSetOperators(f->ksp, A, A));
@@ -43,6 +55,11 @@ PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], CmsTimer *timer, CmsF
     PetscCall(PCFactorGetMatrix(pc, &F));
     PetscCall(MatFactorGetError(F, &err));
     PetscCheck(err == MAT_FACTOR_NOERROR, PetscObjectComm((PetscObject)A), PETSC_ERR_MAT_CH_ZRPVT, "factorization of %s failed (MatFactorError %d): the model is singular or not positive definite (free or under-supported part, or a mechanism)", prefix, (int)err);
+    if (nlag) {
+      PetscInt nneg, nzero, npos;
+      PetscCall(MatGetInertia(F, &nneg, &nzero, &npos));
+      PetscCheck(nzero == 0 && nneg == nlag, PetscObjectComm((PetscObject)A), PETSC_ERR_MAT_CH_ZRPVT, "factorization of %s: the model is singular or not positive definite on its RBE3 constraints (%" PetscInt_FMT " negative and %" PetscInt_FMT " zero pivots, expected %" PetscInt_FMT " and 0): a free or under-supported part, a mechanism, or dependent RBE3 constraints", prefix, nneg, nzero, nlag);
+    }
   }
   f->factor_time = t1 - t0;
   f->nfactor     = 1;
