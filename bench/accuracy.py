@@ -2,12 +2,12 @@
 """flexcms run time against error: modal, Craig-Bampton and Craig-Chang at several mode counts
 on one part at up to three mesh sizes, against a cached full-model reference.
 
-    python3 bench/accuracy.py [--sizes small,medium] [--large] [--modes 4,8,16,32]
+    python3 bench/accuracy.py [--sizes small,medium] [--large] [--modes 4,8,16,32] [--spider rbe3]
                               [--repeats 3] [--np 1] [--k 10]
 
 The part: the free steel bar of meshes/bar_sized.geo (1.0 x 0.1 x 0.05 m, tet10, E 2.1e11 Pa,
 nu 0.3, rho 7850 kg/m^3; the bar of meshes/bar_tet10.geo with the mesh size h as a parameter)
-with RBE2 spiders on both end faces (end_a, end_b): sizes small (h = 0.025, 11.8k DOF),
+with RBE2 spiders (--spider rbe3: RBE3) on both end faces (end_a, end_b): sizes small (h = 0.025, 11.8k DOF),
 medium (h = 0.011, ~10^5 DOF), large (h = 0.005, ~10^6 DOF; only with --large or --sizes large).
 
 Per size:
@@ -66,6 +66,7 @@ RESULTS = os.path.join(HERE, "results")
 GEO = os.path.join(ROOT, "meshes", "bar_sized.geo")
 SIZES = {"small": 0.025, "medium": 0.011, "large": 0.005}
 MATERIAL, SPIDERS, INTERFACE, NRIGID = methods.MATERIAL, methods.SPIDERS, methods.INTERFACE, methods.NRIGID
+SPIDER_KIND, SUFFIX = "rbe2", ""  # --spider rbe3: RBE3 spiders, results accuracy_rbe3.*
 COMP = ["ux", "uy", "uz", "rx", "ry", "rz"]
 log, sha256, median = methods.log, methods.sha256, methods.median
 
@@ -177,7 +178,7 @@ def static_scipy(K, dofmap, res):
 def static_flexcms(args, runner, msh, size):
     """F_full by flexcms: Craig-Bampton with end_a clamped and end_b as the interface, raw; the
     constraint-mode block of K-hat is the exactly condensed 6 x 6 stiffness at end_b."""
-    out = os.path.join(args.work, f"static_{size}.h5")
+    out = os.path.join(args.work, f"static_{size}{SUFFIX}.h5")
     opts = ["-mesh", msh] + MATERIAL + SPIDERS + ["-fix", "end_a", "-interface", "end_b", "-cms_method", "cb", "-cms_nmodes", "1",
                                                   "-cms_orthonormalize", "false", "-cms_check", "false", "-invariants", "none",
                                                   "-output", out, "-cms_progress", "0"]
@@ -197,8 +198,8 @@ def static_flexcms(args, runner, msh, size):
 def reference(args, runner, msh, mkey, size):
     opts = ["-cms_method", "modal", "-cms_fmax", repr(args.ref_fmax)] + SPIDERS
     key = sha256((mkey + " ".join(opts + MATERIAL) + f" k={args.k} static={args.static_ref}").encode())
-    cache = os.path.join(args.work, f"reference_{size}.json")
-    npz = os.path.join(args.work, f"reference_{size}.npz")
+    cache = os.path.join(args.work, f"reference_{size}{SUFFIX}.json")
+    npz = os.path.join(args.work, f"reference_{size}{SUFFIX}.npz")
     if os.path.exists(cache) and os.path.exists(npz) and not args.fresh_reference:
         ref = json.load(open(cache))
         if ref.get("key") == key:
@@ -206,7 +207,7 @@ def reference(args, runner, msh, mkey, size):
             z = np.load(npz)
             ref.update(shape_keys=z["keys"], phi=z["phi"], mphi=z["mphi"], F=np.array(ref["F_full"]))
             return ref
-    out = os.path.join(args.work, f"reference_{size}.h5")
+    out = os.path.join(args.work, f"reference_{size}{SUFFIX}.h5")
     mats = os.path.join(args.work, f"matrices_{size}")
     log(f"[{size}] reference: flexcms {' '.join(opts)} -write_matrices on {args.np} rank(s) ...")
     rc, text, wall = runner.run(args.np, ["-mesh", msh] + MATERIAL + opts + ["-write_matrices", mats, "-output", out, "-cms_progress", "0"])
@@ -347,7 +348,7 @@ def fmt(x, f="{:.2e}"):
 
 def write_results(args, meta, rows, refs):
     os.makedirs(args.results, exist_ok=True)
-    jpath = os.path.join(args.results, "accuracy.json")
+    jpath = os.path.join(args.results, f"accuracy{SUFFIX}.json")
     old = json.load(open(jpath)) if os.path.exists(jpath) and not args.fresh_results else {"runs": [], "references": {}, "meta": {}}
     sizes = {r["size"] for r in rows}
     rows = [r for r in old.get("runs", []) if r["size"] not in sizes] + rows
@@ -356,7 +357,7 @@ def write_results(args, meta, rows, refs):
     refs = dict(old.get("references", {}), **refs)
     metas = dict(old.get("meta", {}), **{s: meta for s in sizes})
     json.dump({"meta": metas, "references": refs, "runs": rows}, open(jpath, "w"), indent=1)
-    with open(os.path.join(args.results, "accuracy.csv"), "w", newline="") as f:
+    with open(os.path.join(args.results, f"accuracy{SUFFIX}.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["size", "free_dofs", "method", "modes", "reduced_size", "ranks", "repeats", "total_s", "wall_s"] +
                    [f"{s.replace(' ', '_')}_s" for s in STAGES] +
@@ -385,9 +386,9 @@ def write_results(args, meta, rows, refs):
                     + (f" (scipy vs flexcms condensation {ref['static_scipy_vs_flexcms']:.1e})" if "static_scipy_vs_flexcms" in ref else "")
                     + f"; runs on {mt.get('np')} rank(s), medians of {mt.get('repeats')}, load average {mt.get('load_before', 0):.1f} before, "
                     f"{mt.get('load_after', 0):.1f} after ({mt.get('ncores')} cores), {mt.get('date')}")
-    md = ("flexcms run time against error: free steel bar (meshes/bar_sized.geo), RBE2 spiders on end_a, end_b; "
+    md = (f"flexcms run time against error: free steel bar (meshes/bar_sized.geo), {SPIDER_KIND.upper()} spiders on end_a, end_b; "
           f"k = {args.k} elastic frequencies; static error for unit loads at end_b with end_a clamped\n\n" + "\n".join(head) + "\n\n" + "\n".join(L) + "\n")
-    open(os.path.join(args.results, "accuracy.md"), "w").write(md)
+    open(os.path.join(args.results, f"accuracy{SUFFIX}.md"), "w").write(md)
     plot(args, rows)
     return md
 
@@ -419,7 +420,7 @@ def plot(args, rows):
     axs[0].legend(fontsize=7)
     fig.suptitle("flexcms: error against run time (labels: retained modes m; values below 1e-16 drawn at 1e-16)", fontsize=10)
     fig.tight_layout()
-    fig.savefig(os.path.join(args.results, "accuracy.png"), dpi=100)
+    fig.savefig(os.path.join(args.results, f"accuracy{SUFFIX}.png"), dpi=100)
     plt.close(fig)
 
 
@@ -436,10 +437,14 @@ def main():
     ap.add_argument("--static-ref", choices=("auto", "scipy", "flexcms"), default="auto")
     ap.add_argument("--work", default=None, help="work directory (default accuracy/ next to the flexcms binary)")
     ap.add_argument("--results", default=RESULTS)
+    ap.add_argument("--spider", choices=("rbe2", "rbe3"), default="rbe2", help="spider type on end_a, end_b (rbe3: results in accuracy_rbe3.*)")
     ap.add_argument("--fresh-reference", action="store_true")
     ap.add_argument("--fresh-results", action="store_true", help="do not keep the rows of other sizes from accuracy.json")
     ap.add_argument("--timeout", type=float, default=7200)
     args = ap.parse_args()
+    global SPIDERS, SPIDER_KIND, SUFFIX
+    if args.spider == "rbe3":
+        SPIDERS, SPIDER_KIND, SUFFIX = ["-spider", "end_a:rbe3,end_b:rbe3"], "rbe3", "_rbe3"
     args.flexcms = os.path.abspath(os.environ.get("FLEXCMS", os.path.join(ROOT, "build", "flexcms")))
     if not os.access(args.flexcms, os.X_OK):
         sys.exit(f"accuracy.py: no flexcms executable at {args.flexcms} (set FLEXCMS or run bash scripts/build.sh)")
@@ -466,7 +471,7 @@ def main():
     print()
     print(md)
     methods.warn_load(meta)
-    print(f"done in {meta['wall_seconds']:.0f} s; results in {args.results}/accuracy.csv, .json, .md, .png")
+    print(f"done in {meta['wall_seconds']:.0f} s; results in {args.results}/accuracy{SUFFIX}.csv, .json, .md, .png")
 
 
 if __name__ == "__main__":
