@@ -233,8 +233,11 @@ def reference(args, runner, msh, mkey, size):
     keys = dof_keys(dm["node"], dm["component"])
     pos = {int(k): i for i, k in enumerate(dof_keys(r["/dofs/node"], r["/dofs/component"]))}
     cols = np.array([pos[int(k)] for k in keys])
-    phi = r["/modes/shapes"][el][:, cols]  # elastic reference shapes, equation order
-    mphi = M.matmat(phi.T).T
+    phi = r["/modes/shapes"][el][:, cols]  # elastic reference shapes, in dofmap order
+    eqs = np.asarray(dm["equation"], dtype=np.int64)
+    full = np.zeros((len(el), M.shape[0]))  # on the equations (RBE3 multiplier rows: zero, massless)
+    full[:, eqs] = phi
+    mphi = M.matmat(full.T).T[:, eqs]
     static = {}
     t0 = time.time()
     use_scipy = args.static_ref == "scipy" or (args.static_ref == "auto" and len(keys) <= 150000)
