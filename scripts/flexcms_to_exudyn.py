@@ -104,6 +104,7 @@ def read_result(path):
         att = f["/mesh/attachment"][()] if "/mesh/attachment" in f else np.zeros_like(ids)
         spider = f["/mesh/spider"][()] if "/mesh/spider" in f else -np.ones_like(ids)
         groups = [g.decode() if isinstance(g, bytes) else str(g) for g in f["/spiders/group"][()]] if "/spiders/group" in f else []
+        types = [g.decode() if isinstance(g, bytes) else str(g) for g in f["/spiders/type"][()]] if "/spiders/type" in f else ["rbe2"] * len(groups)
         solid = (ncomp == 3) & (att == 0)
         beams = np.nonzero((ncomp != 3) & (att == 0))[0]
         if beams.size:
@@ -145,7 +146,7 @@ def read_result(path):
     b = FlexBody()
     b.path, b.node_ids, b.xyz, b.modes = path, ids[idx], xyz[idx], modes
     b.eigenvalues, b.frequencies, b.selected = lam, freq, sel
-    b.spider_of, b.spider_groups = spider[idx], groups
+    b.spider_of, b.spider_groups, b.spider_types = spider[idx], groups, types
     b.invariants = {k: _restrict(k, v, sel) for k, v in inv.items()}
     b.invariants_mass = inv_mass
     return b
@@ -170,6 +171,9 @@ def spider_nodes(body, group):
     """Indices (in body order) of the mesh nodes that the RBE2 spider of `group` ties."""
     if group not in body.spider_groups:
         raise InputError(f"{body.path}: no spider on group '{group}' (spiders: {', '.join(body.spider_groups) or 'none'})")
+    if body.spider_types[body.spider_groups.index(group)] != "rbe2":
+        raise InputError(f"{body.path}: spider '{group}' is an RBE3 spider: the file does not list its nodes (they are not "
+                         "eliminated); pass nodes= to add_spider_marker (the group's mesh nodes) instead")
     nodes = np.nonzero(body.spider_of == body.spider_groups.index(group))[0]
     if nodes.size < 3:
         raise InputError(f"{body.path}: spider '{group}' ties {nodes.size} nodes; a rigid marker needs 3 or more")

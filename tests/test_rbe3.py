@@ -186,12 +186,34 @@ def test_plate_interface(c, np_, fe_plate):
     c.less("plate CB: max rel. error of the first 4 elastic modes", float(np.max(err)), 1e-6, "measured 6.9e-8: an RBE3 reference held fixed barely constrains the plate")
 
 
+def test_point_mass(c, np_):
+    # a CONM2-like point mass with inertia on an RBE3 reference node: it is carried by the
+    # constraint only, so the rigid-body mass properties are the bar's (rho V, box centre and
+    # inertia) plus the point's at x_s = (1, 0.05, 0.025) (the uniform end face's centroid);
+    # closed forms, exact for the tet10 box (1e-12)
+    m, J = 10.0, np.diag([0.1, 0.2, 0.3])
+    res = fr.run(bar("-spider", "end_a:rbe3,end_b:rbe3", "-pointmass", "end_b", "-pointmass_end_b_m", m, "-pointmass_end_b_inertia", "0.1,0.2,0.3,0,0,0",
+                     "-interface", "end_a,end_b", "-cms_method", "cb", "-cms_nmodes", 6, "-invariants", "rigid"), ranks=np_)
+    mb, cb_, dims = RHO * 1.0 * 0.1 * 0.05, np.array([0.5, 0.05, 0.025]), np.array([1.0, 0.1, 0.05])
+    xs = np.array([1.0, 0.05, 0.025])
+    c.close("RBE3 + point mass: I1", float(res["/invariants/I1"][0]), mb + m, rtol=1e-12, why="rho V + m")
+    c.less("RBE3 + point mass: I2 vs rho V c + m x_s", float(np.max(np.abs(res["/invariants/I2"] - (mb * cb_ + m * xs)))) / (mb + m), 1e-12)
+
+    def about_origin(mass, x, Jc):
+        return Jc + mass * (x @ x * np.eye(3) - np.outer(x, x))
+    Jbox = mb / 12 * np.diag([dims[1] ** 2 + dims[2] ** 2, dims[0] ** 2 + dims[2] ** 2, dims[0] ** 2 + dims[1] ** 2])
+    I7 = about_origin(mb, cb_, Jbox) + about_origin(m, xs, J)
+    c.less("RBE3 + point mass: I7 vs the box's and the point's inertia about the origin", float(np.max(np.abs(res["/invariants/I7"] - I7)) / np.max(np.abs(I7))), 1e-12)
+    c.equal("RBE3 + point mass: rigid modes", res.attrs["/modes"]["rigid_modes"], 6)
+
+
 def main():
     args = fr.parse_args()
     c = fr.Checks(f"RBE3 spiders: no added stiffness, reference = weighted rigid fit, Craig-Bampton/Chang, {args.np} rank(s)")
     fe_plate = test_no_stiffening(c, args.np)
     test_craig_bampton(c, args.np)
     test_plate_interface(c, args.np, fe_plate)
+    test_point_mass(c, args.np)
     c.finish()
 
 
