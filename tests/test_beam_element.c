@@ -27,17 +27,7 @@ static const PetscReal freq_tol     = 1e-4;  /* frequencies vs the analytic valu
 static const PetscReal invar_tol    = 1e-9;  /* spectrum of the rotated vs the axis-aligned beam */
 static const PetscReal richardson_tol = 1e-5; /* Richardson-extrapolated Timoshenko frequencies vs exact */
 
-static int nfail = 0;
-
-#define CHECK(cond, ...) \
-  do { \
-    if (!(cond)) { \
-      nfail++; \
-      PetscCall(PetscPrintf(PETSC_COMM_SELF, "FAIL %s:%d: ", __FILE__, __LINE__)); \
-      PetscCall(PetscPrintf(PETSC_COMM_SELF, __VA_ARGS__)); \
-      PetscCall(PetscPrintf(PETSC_COMM_SELF, "\n")); \
-    } \
-  } while (0)
+#include "cms_check.h"
 
 /* deterministic xorshift64 in [lo, hi) */
 static unsigned long long rng_state = 88172645463325252ULL;

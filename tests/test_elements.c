@@ -29,17 +29,7 @@ static const PetscReal midpoint_tol  = 1e-10; /* straight gmsh edge nodes at edg
 static const PetscReal curved_vtol   = 2e-4;  /* curved mesh volume vs the exact pi/4 */
 static const PetscReal curved_ptol   = 1e-4;  /* patch-test energy on a curved tet10 (4-point rule) */
 
-static int nfail = 0;
-
-#define CHECK(cond, ...) \
-  do { \
-    if (!(cond)) { \
-      nfail++; \
-      PetscCall(PetscPrintf(PETSC_COMM_SELF, "FAIL %s:%d: ", __FILE__, __LINE__)); \
-      PetscCall(PetscPrintf(PETSC_COMM_SELF, __VA_ARGS__)); \
-      PetscCall(PetscPrintf(PETSC_COMM_SELF, "\n")); \
-    } \
-  } while (0)
+#include "cms_check.h"
 
 #define NDOF CMS_ELEM_MAX_DOFS
 

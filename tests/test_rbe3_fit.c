@@ -11,17 +11,7 @@
 #include <petscsys.h>
 #include "cms_element.h"
 
-static int nfail = 0;
-
-#define CHECK(cond, ...) \
-  do { \
-    if (!(cond)) { \
-      nfail++; \
-      PetscCall(PetscPrintf(PETSC_COMM_SELF, "FAIL %s:%d: ", __FILE__, __LINE__)); \
-      PetscCall(PetscPrintf(PETSC_COMM_SELF, __VA_ARGS__)); \
-      PetscCall(PetscPrintf(PETSC_COMM_SELF, "\n")); \
-    } \
-  } while (0)
+#include "cms_check.h"
 
 /* q = sum_d C_d u_d */
 static void Apply(PetscInt n, const PetscReal x[], const PetscReal w[], const PetscReal xs[3], const PetscReal Ainv[36], const PetscReal u[], PetscReal q[6])
