@@ -211,6 +211,9 @@ PetscErrorCode CmsModelAttachmentsSetFromOptions(CmsModel model);
    assembled DOFs to the kernel DOFs (u_d = u_s + theta_s x (x_d - x_s), theta_d = theta_s). */
 PetscErrorCode CmsModelElementTransform(CmsModel model, PetscInt e, PetscInt nk, PetscInt ng, PetscReal T[]);
 PetscInt       CmsElemKernelComp(CmsElemType type, PetscInt node_ncomp);
+/* Kernel stiffness Ke (may be NULL) and consistent mass Me of element e of this rank (kernel DOF
+   order, before the spider transformation); *mass its mass (src/assembly/assemble.c). */
+PetscErrorCode CmsModelElementMatrices(CmsModel model, PetscInt e, PetscReal Ke[], PetscReal Me[], PetscReal *mass);
 PetscErrorCode CmsModelParseSupports(CmsModel model, PetscInt n, char *specs[]);
 PetscErrorCode CmsMaterialsSetFromOptions(CmsModel model);
 PetscErrorCode CmsMaterialsCheckUsed(CmsModel model, const PetscInt used[]);

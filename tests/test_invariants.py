@@ -2,7 +2,10 @@
 """Inertia invariants: I1, I2/I1 and I7 against the analytic mass, centre and inertia tensor of a
 block and a cylinder; I6 = identity for the orthonormal basis; I3 = I4 = 0 for the elastic
 free-free modes (M-orthogonal to the rigid modes); the lumped convention keeps I1 and I2;
-invariants unchanged between 1 and 2 ranks; the selection option writes only what is asked."""
+invariants unchanged between 1 and 2 ranks; the selection option writes only what is asked; with
+RBE2 spiders all nine, in both mass conventions, equal their definitions evaluated here on the
+physical (uncondensed) mesh: the mass matrix of the same mesh without spiders and the shapes the
+spider run writes for every node, the dependent ones included."""
 import math
 import os
 import subprocess
@@ -12,7 +15,7 @@ import tempfile
 import h5py
 import numpy as np
 
-from flexcms_run import read_petsc_mats
+from flexcms_run import read_dofmap, read_petsc_aij, read_petsc_mats
 
 EXE = os.environ.get("FLEXCMS", "flexcms")
 MESHES = os.environ.get("FLEXCMS_MESHES", os.path.join(os.path.dirname(__file__), "..", "meshes"))
@@ -67,6 +70,62 @@ def cross_invariants(h, M):
     return I5, I8, I9.reshape(9, nm, nm)
 
 
+def physical_invariants(h, M, dm, lumped):
+    """All nine invariants from their definitions (file header of src/output/invariants.c) on the
+    physical mesh: M (Aij) and dm (its DOF map) of a run without spiders, the shapes of the run h
+    (every mesh node; its spider nodes carry no mass of their own here). lumped: M -> the diagonal
+    of its same-component row sums."""
+    node, comp, S = h["/dofs/node"][()], h["/dofs/component"][()], h["/modes/shapes"][()]
+    where = {(int(a), int(c)): k for k, (a, c) in enumerate(zip(node, comp))}
+    col = np.array([where[(int(a), int(c))] for a, c in zip(dm["node"], dm["component"])])
+    Phi, X, cm = S[:, col].T, dm["xyz"], dm["component"]
+    n, nm = Phi.shape
+    R = np.zeros((n, 6))
+    for j in range(3):
+        R[cm == j, j] = 1
+        w = np.zeros(3)
+        w[j] = 1
+        R[:, 3 + j] = np.cross(w, X)[np.arange(n), cm]
+    if lumped:
+        ml = np.zeros(n)
+        for c in range(3):
+            ml[cm == c] = M.matmat((cm == c).astype(float))[cm == c]
+        Mx = lambda Y: ml[:, None] * Y
+    else:
+        Mx = M.matmat
+    MR, MP = Mx(R), Mx(Phi)
+    A = R.T @ MR
+    inv = {"I1": A[:1, 0], "I2": np.array([A[1, 5], A[2, 3], A[0, 4]]), "I7": A[3:, 3:], "I3": R[:, :3].T @ MP, "I4": R[:, 3:].T @ MP,
+           "I6": Phi.T @ MP}
+    nodes, first = np.unique(dm["node"], return_inverse=True)
+    P, Q, Xn = np.zeros((nodes.size, 3, nm)), np.zeros((nodes.size, 3, nm)), np.zeros((nodes.size, 3))
+    P[first, cm], Q[first, cm], Xn[first] = Phi, MP, X
+    I5 = np.einsum("ijk,ajm,akn->imn", np.array([[[np.sign(np.linalg.det(np.eye(3)[[i, j, k]])) for k in range(3)] for j in range(3)] for i in range(3)]), P, Q)
+    PQ = np.einsum("ajm,ain->ijmn", P, Q)
+    I9 = PQ - np.eye(3)[:, :, None, None] * np.einsum("iimn->mn", PQ)[None, None]
+    XQ = np.einsum("aj,ain->ijn", Xn, Q)
+    I8 = XQ - np.eye(3)[:, :, None] * np.einsum("iin->n", XQ)[None, None]
+    inv.update({"I5": I5, "I8": I8, "I9": I9.reshape(9, nm, nm)})
+    return inv
+
+
+def spider_checks(tmp):
+    """Spider model: the flexcms invariants (NP ranks) against physical_invariants()."""
+    mdir = os.path.join(tmp, "phys")
+    run(tmp, "phys", ["-mesh", os.path.join(MESHES, "bar_tet10.msh"), "-cms_method", "modal", "-cms_nmodes", "1", "-invariants", "rigid",
+                      "-write_matrices", mdir], 1)
+    M, dm = read_petsc_aij(os.path.join(mdir, "M.petsc")), read_dofmap(os.path.join(mdir, "dofmap.csv"))
+    args = ["-mesh", os.path.join(MESHES, "bar_tet10.msh"), "-spider", "end_a,end_b", "-spider_end_b_point", "1.05,0.02,0.01",
+            "-interface", "end_a,end_b", "-cms_method", "cb", "-cms_nmodes", "6"]
+    for conv in ("consistent", "lumped"):
+        inv, _, h = run(tmp, "sp_" + conv, args + ["-invariants_mass", conv])
+        ref = physical_invariants(h, M, dm, conv == "lumped")
+        errs = {k: rel(inv[k], ref[k]) for k in sorted(ref)}
+        worst = max(errs.values())
+        check(f"spider model ({NP} rank(s)), {conv} mass: I1..I9 = their definitions on the physical mesh", worst < 1e-10,
+              "max rel err " + ", ".join(f"{k} {v:.1e}" for k, v in errs.items()))
+
+
 def main():
     with tempfile.TemporaryDirectory() as tmp:
         # unit block [0,1]^3 (hex20: geometry exact)
@@ -114,6 +173,7 @@ def main():
         # differences relative to the size of the whole invariant (I3, I4 of elastic modes are ~0)
         worst = max(float(np.max(np.abs(sub[k](a[k]) - sub[k](b[k])))) / float(np.max(np.abs(b[k]))) for k in a)
         check("invariants equal on 1 and 2 ranks", worst < 1e-8 and list(ka) == list(kb), f"max relative difference {worst:.1e} (elastic modes)")
+        spider_checks(tmp)
     print("all checks passed" if not failures else f"{len(failures)} checks failed")
     return 1 if failures else 0
 

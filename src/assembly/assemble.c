@@ -49,8 +49,8 @@ static PetscErrorCode PetscAdd(void *ctx, PetscInt n, const PetscInt eqs[], cons
   PetscFunctionReturn(0);
 }
 
-/* Kernel matrices of element e (kernel DOF order); mass of the element. */
-static PetscErrorCode ElementMatrices(CmsModel model, PetscInt e, PetscReal Ke[], PetscReal Me[], PetscReal *mass)
+/* Kernel matrices of element e (kernel DOF order, Ke may be NULL); mass of the element. */
+PetscErrorCode CmsModelElementMatrices(CmsModel model, PetscInt e, PetscReal Ke[], PetscReal Me[], PetscReal *mass)
 {
   const PetscReal *x  = &model->elem_coords[3 * model->elem_ptr[e]];
   PetscInt         nk = model->elem_kptr[e + 1] - model->elem_kptr[e];
@@ -78,7 +78,7 @@ static PetscErrorCode ElementMatrices(CmsModel model, PetscInt e, PetscReal Ke[]
     PetscCall(CmsElemPointMass(p->m, p->inertia, M6));
     for (PetscInt i = 0; i < nk; i++)
       for (PetscInt j = 0; j < nk; j++) {
-        Ke[i * nk + j] = 0;
+        if (Ke) Ke[i * nk + j] = 0;
         Me[i * nk + j] = M6[i * 6 + j];
       }
     *mass = p->m;
@@ -187,7 +187,7 @@ PetscErrorCode CmsModelAssemble(CmsModel model, CmsTimer *timer)
     PetscReal       me = 0;
 
     PetscCall(PetscLogEventBegin(CMS_EVENT_ELEMENT, 0, 0, 0, 0));
-    fail = ElementMatrices(model, e, Ke, Me, &me);
+    fail = CmsModelElementMatrices(model, e, Ke, Me, &me);
     PetscCall(PetscLogEventEnd(CMS_EVENT_ELEMENT, 0, 0, 0, 0));
     if (fail) {
       /* printed now: another rank may abort the job as soon as the failure is collective */

@@ -18,10 +18,21 @@
    isoparametric interpolation reproduces x and the rigid motions), and I5, I8, I9 use
    (M phi)_p in place of m_p phi_p (exact for the component-diagonal solid consistent mass).
    "lumped": the Adams convention, m_p = the row sum of the translational mass at node p (and
-   J_p the nodal rotational mass diagonal), i.e. sum_p m_p f(p) g(p) with a diagonal mass. */
+   J_p the nodal rotational mass diagonal), i.e. sum_p m_p f(p) g(p) with a diagonal mass.
+
+   The sums run over the physical nodes, the nodes eliminated by RBE2 spiders included (their
+   motion recovered rigidly from the spider's 6 DOFs, u_d = u_s + theta_s x (x_d - x_s), as in the
+   written shapes). The products with the assembled (condensed) mass T^T M T give that for I1-I4,
+   I6, I7 directly, but the node sums of I5, I8, I9 would see the dependent nodes only through the
+   spider node's translational row. So for every element touching dependent nodes the missing
+   part, sum_d (phi_d - phi_s) (x) (M_e phi_e)_d (and (x_d - x_s) (x) (M_e phi_e)_d for I8), is
+   added from the element mass and the recovered element shapes phi_e = T phi_g. Lumped: the
+   dependent nodes get their own nodal masses (row sums of M_e T), which the spider node's 6x6
+   block of the lumped operator carries as point masses m_d at x_d (T_d^T m_d T_d). */
 #include "flexcms.h"
 #include "cms_h5.h"
 #include "output_impl.h"
+#include <petscsf.h>
 
 typedef struct {
   PetscBool want[10]; /* want[1..9] */
@@ -84,6 +95,173 @@ static inline void NodeValues(const CmsModel model, PetscInt a, const PetscScala
   }
 }
 
+/* Elements of this rank with a node eliminated by an RBE2 spider; *npairs: their (element,
+   dependent node) pairs; *ngmax, *nkmax: the largest assembled and kernel DOF counts among them. */
+static PetscErrorCode DependentElements(CmsModel model, PetscInt *ne, PetscInt **elems, PetscInt *npairs, PetscInt *ngmax, PetscInt *nkmax)
+{
+  PetscFunctionBeginUser;
+  *ne = *npairs = *ngmax = *nkmax = 0;
+  PetscCall(PetscMalloc1(PetscMax(model->nelems, 1), elems));
+  for (PetscInt e = 0; e < model->nelems; e++) {
+    PetscInt nd = 0;
+    for (PetscInt a = model->elem_ptr[e]; a < model->elem_ptr[e + 1]; a++) nd += model->elem_dep[a] >= 0;
+    if (!nd) continue;
+    (*elems)[(*ne)++] = e;
+    *npairs += nd;
+    *ngmax = PetscMax(*ngmax, model->elem_gptr[e + 1] - model->elem_gptr[e]);
+    *nkmax = PetscMax(*nkmax, model->elem_kptr[e + 1] - model->elem_kptr[e]);
+  }
+  PetscFunctionReturn(0);
+}
+
+/* Assembled-DOF column of the first of the 6 DOFs of the spider of dependent kernel node a of
+   element e (the order of CmsModelElementTransform: independent nodes, then the spiders in the
+   order of first appearance); *first: a is the first node of that spider in the element. */
+static PetscInt SpiderColumn(CmsModel model, PetscInt e, PetscInt a, PetscBool *first)
+{
+  const PetscInt *dep = &model->elem_dep[model->elem_ptr[e]];
+  PetscInt        nen = model->elem_ptr[e + 1] - model->elem_ptr[e], kc = (model->elem_kptr[e + 1] - model->elem_kptr[e]) / nen;
+  PetscInt        col = 0, nsp = 0, k, sp[CMS_ELEM_MAX_NODES];
+
+  for (PetscInt b = 0; b < nen; b++)
+    if (dep[b] < 0) col += kc;
+  for (PetscInt b = 0; b < a; b++) {
+    if (dep[b] < 0) continue;
+    for (k = 0; k < nsp; k++)
+      if (sp[k] == dep[b]) break;
+    if (k == nsp) sp[nsp++] = dep[b];
+  }
+  for (k = 0; k < nsp; k++)
+    if (sp[k] == dep[a]) break;
+  *first = (PetscBool)(k == nsp);
+  return col + 6 * k;
+}
+
+/* Kernel mass Me and spider transformation T (nk x ng) of element e; lumped: D[6a + c] the nodal
+   masses of its dependent kernel nodes a, the same-component row sums of M_e T g_c (g_c: the
+   free translations c of the assembled DOFs, as LumpedMass sums the assembled rows) for c < 3 and
+   the rotational diagonal of M_e for c >= 3 (6-DOF kernels), 0 otherwise. w: nk of workspace. */
+static PetscErrorCode DependentElementMass(CmsModel model, PetscInt e, PetscBool lumped, PetscReal Me[], PetscReal T[], PetscReal w[], PetscReal D[])
+{
+  PetscInt        nen = model->elem_ptr[e + 1] - model->elem_ptr[e], nk = model->elem_kptr[e + 1] - model->elem_kptr[e];
+  PetscInt        ng = model->elem_gptr[e + 1] - model->elem_gptr[e], kc = nk / nen, nind = 0;
+  const PetscInt *dep = &model->elem_dep[model->elem_ptr[e]], *geq = &model->elem_geq[model->elem_gptr[e]];
+  PetscReal       mass;
+
+  PetscFunctionBeginUser;
+  PetscCall(CmsModelElementMatrices(model, e, NULL, Me, &mass));
+  PetscCall(CmsModelElementTransform(model, e, nk, ng, T));
+  if (!lumped) PetscFunctionReturn(0);
+  for (PetscInt a = 0; a < nen; a++) nind += dep[a] < 0 ? kc : 0;
+  for (PetscInt i = 0; i < 6 * nen; i++) D[i] = 0;
+  for (PetscInt c = 0; c < 3; c++) {
+    for (PetscInt i = 0; i < nk; i++) {
+      PetscReal v = 0;
+      for (PetscInt j = 0; j < ng; j++)
+        if (geq[j] >= 0 && (j < nind ? j % kc : (j - nind) % 6) == c) v += T[i * ng + j];
+      w[i] = v;
+    }
+    for (PetscInt a = 0; a < nen; a++)
+      if (dep[a] >= 0)
+        for (PetscInt k = 0; k < nk; k++) D[6 * a + c] += Me[(a * kc + c) * nk + k] * w[k];
+  }
+  if (kc == 6)
+    for (PetscInt a = 0; a < nen; a++)
+      if (dep[a] >= 0)
+        for (PetscInt c = 3; c < 6; c++) D[6 * a + c] = Me[(a * kc + c) * nk + a * kc + c];
+  PetscFunctionReturn(0);
+}
+
+/* The rows of the node sums of I5, I8, I9 that the dependent nodes add (file header): for each
+   (element, dependent node d of spider s) pair, row row0 + pair of P (phi_d - phi_s), Q
+   ((M_e phi_e)_d, lumped: m_d phi_d) and X (x_d - x_s); P, Q as in CmsInvariantsCompute (nrow
+   rows per component and mode). The element shapes phi_e = T phi_g need the modal values of
+   every assembled DOF of the element, owned by any rank: one PetscSF broadcast of whole rows of
+   Phi. Collective. */
+static PetscErrorCode DependentRows(CmsModel model, Mat Phi, PetscInt nm, PetscBool lumped, PetscInt row0, PetscInt nrow, PetscReal P[], PetscReal Q[], PetscReal X[])
+{
+  PetscInt           ne, npairs, ngmax, nkmax, *el, nleaf = 0, ngtot = 0, *remote, *lpos, ld;
+  PetscSF            sf;
+  PetscLayout        rmap;
+  MPI_Datatype       unit;
+  const PetscScalar *p;
+  PetscScalar       *root, *leaf;
+  PetscReal         *Me, *T, *w, *D, *pg, *pe;
+
+  PetscFunctionBeginUser;
+  PetscCall(DependentElements(model, &ne, &el, &npairs, &ngmax, &nkmax));
+  PetscCheck(row0 + npairs == nrow, PETSC_COMM_SELF, PETSC_ERR_PLIB, "invariants: %" PetscInt_FMT " dependent rows, expected %" PetscInt_FMT, npairs, nrow - row0);
+  for (PetscInt i = 0; i < ne; i++)
+    for (PetscInt j = model->elem_gptr[el[i]]; j < model->elem_gptr[el[i] + 1]; j++, ngtot++) nleaf += model->elem_geq[j] >= 0;
+  PetscCall(PetscMalloc2(PetscMax(nleaf, 1), &remote, PetscMax(ngtot, 1), &lpos));
+  nleaf = ngtot = 0;
+  for (PetscInt i = 0; i < ne; i++)
+    for (PetscInt j = model->elem_gptr[el[i]]; j < model->elem_gptr[el[i] + 1]; j++) {
+      PetscInt eq   = model->elem_geq[j];
+      lpos[ngtot++] = eq >= 0 ? nleaf : -1;
+      if (eq >= 0) remote[nleaf++] = eq;
+    }
+  PetscCall(MatGetLayouts(Phi, &rmap, NULL));
+  PetscCall(PetscSFCreate(model->comm, &sf));
+  PetscCall(PetscSFSetGraphLayout(sf, rmap, nleaf, NULL, PETSC_COPY_VALUES, remote));
+  PetscCall(PetscSFSetUp(sf));
+  PetscCall(PetscMalloc2(PetscMax(model->neq * nm, 1), &root, PetscMax(nleaf * nm, 1), &leaf));
+  PetscCall(MatDenseGetLDA(Phi, &ld));
+  PetscCall(MatDenseGetArrayRead(Phi, &p));
+  for (PetscInt i = 0; i < model->neq; i++)
+    for (PetscInt l = 0; l < nm; l++) root[i * nm + l] = p[i + l * ld];
+  PetscCall(MatDenseRestoreArrayRead(Phi, &p));
+  PetscCallMPI(MPI_Type_contiguous((PetscMPIInt)nm, MPIU_SCALAR, &unit));
+  PetscCallMPI(MPI_Type_commit(&unit));
+  PetscCall(PetscSFBcastBegin(sf, unit, root, leaf, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(sf, unit, root, leaf, MPI_REPLACE));
+  PetscCallMPI(MPI_Type_free(&unit));
+  PetscCall(PetscSFDestroy(&sf));
+  PetscCall(PetscMalloc6(PetscMax(nkmax * nkmax, 1), &Me, PetscMax(nkmax * ngmax, 1), &T, PetscMax(nkmax, 1), &w, 6 * CMS_ELEM_MAX_NODES, &D, PetscMax(ngmax * nm, 1), &pg, PetscMax(nkmax * nm, 1), &pe));
+  for (PetscInt i = 0, g0 = 0, r = row0; i < ne; i++) {
+    PetscInt        e = el[i], nen = model->elem_ptr[e + 1] - model->elem_ptr[e], nk = model->elem_kptr[e + 1] - model->elem_kptr[e];
+    PetscInt        ng = model->elem_gptr[e + 1] - model->elem_gptr[e], kc = nk / nen;
+    const PetscInt *dep = &model->elem_dep[model->elem_ptr[e]];
+
+    PetscCall(DependentElementMass(model, e, lumped, Me, T, w, D));
+    for (PetscInt j = 0; j < ng; j++)
+      for (PetscInt l = 0; l < nm; l++) pg[j * nm + l] = lpos[g0 + j] >= 0 ? PetscRealPart(leaf[lpos[g0 + j] * nm + l]) : 0;
+    g0 += ng;
+    for (PetscInt k = 0; k < nk; k++) /* phi_e = T phi_g */
+      for (PetscInt l = 0; l < nm; l++) {
+        PetscReal v = 0;
+        for (PetscInt j = 0; j < ng; j++) v += T[k * ng + j] * pg[j * nm + l];
+        pe[k * nm + l] = v;
+      }
+    for (PetscInt a = 0; a < nen; a++) {
+      PetscBool        first;
+      PetscInt         off;
+      const PetscReal *xs, *xa = &model->elem_coords[3 * (model->elem_ptr[e] + a)];
+      if (dep[a] < 0) continue;
+      off = SpiderColumn(model, e, a, &first);
+      xs  = model->spiders[dep[a]].x;
+      for (PetscInt c = 0; c < 3; c++) {
+        PetscInt ka = a * kc + c;
+        X[3 * r + c] = xa[c] - xs[c];
+        for (PetscInt l = 0; l < nm; l++) {
+          PetscReal y = 0;
+          if (lumped) y = D[6 * a + c] * pe[ka * nm + l];
+          else
+            for (PetscInt k = 0; k < nk; k++) y += Me[ka * nk + k] * pe[k * nm + l];
+          P[(c * nm + l) * nrow + r] = pe[ka * nm + l] - pg[(off + c) * nm + l];
+          Q[(c * nm + l) * nrow + r] = y;
+        }
+      }
+      r++;
+    }
+  }
+  PetscCall(PetscFree6(Me, T, w, D, pg, pe));
+  PetscCall(PetscFree2(root, leaf));
+  PetscCall(PetscFree2(remote, lpos));
+  PetscCall(PetscFree(el));
+  PetscFunctionReturn(0);
+}
+
 /* Columns: t_x, t_y, t_z (rigid translations) and w_x, w_y, w_z (rigid rotations about the origin)
    on the free DOFs. */
 static PetscErrorCode RigidFields(CmsModel model, Mat *G)
@@ -120,7 +298,10 @@ static PetscErrorCode RigidFields(CmsModel model, Mat *G)
 }
 
 /* Diagonal ("lumped") mass operator: translational rows get the row sum of their translational
-   block, rotational rows their diagonal. */
+   block, rotational rows their diagonal. With RBE2 spiders the nodal masses are those of the
+   physical nodes: a dependent node d gets its own (DependentElementMass), which the assembled
+   rows had added to its spider's, and the spider node's rows carry them as the 6x6 block
+   sum_d T_d^T diag(m_d, J_d) T_d (point masses at x_d moving with the spider). */
 static PetscErrorCode LumpedMass(CmsModel model, Mat *Ml)
 {
   Vec                ones, d, diag;
@@ -164,10 +345,83 @@ static PetscErrorCode LumpedMass(CmsModel model, Mat *Ml)
       PetscInt eq = model->node_eq[a * CMS_MAX_COMP + c];
       if (eq >= 0) l[eq - model->eq_start] = dg[eq - model->eq_start];
     }
-  PetscCall(VecRestoreArray(lump, &l));
   PetscCall(VecRestoreArrayRead(diag, &dg));
-  PetscCall(MatCreateAIJ(model->comm, model->neq, model->neq, model->neq_global, model->neq_global, 1, NULL, 0, NULL, Ml));
-  PetscCall(MatDiagonalSet(*Ml, lump, INSERT_VALUES));
+  if (!model->nspiders) {
+    PetscCall(VecRestoreArray(lump, &l));
+    PetscCall(MatCreateAIJ(model->comm, model->neq, model->neq, model->neq_global, model->neq_global, 1, NULL, 0, NULL, Ml));
+    PetscCall(MatDiagonalSet(*Ml, lump, INSERT_VALUES));
+  } else {
+    PetscInt   ns = model->nspiders, ne, *el, npairs, ngmax, nkmax, *dnz, *onz, *sprow;
+    PetscReal *blk, *sub, *Me, *T, *w, *D;
+
+    PetscCall(DependentElements(model, &ne, &el, &npairs, &ngmax, &nkmax));
+    PetscCall(PetscCalloc2(36 * ns, &blk, 6 * ns, &sub));
+    PetscCall(PetscMalloc4(PetscMax(nkmax * nkmax, 1), &Me, PetscMax(nkmax * ngmax, 1), &T, PetscMax(nkmax, 1), &w, 6 * CMS_ELEM_MAX_NODES, &D));
+    for (PetscInt i = 0; i < ne; i++) {
+      PetscInt        e = el[i], nen = model->elem_ptr[e + 1] - model->elem_ptr[e], nk = model->elem_kptr[e + 1] - model->elem_kptr[e];
+      PetscInt        ng = model->elem_gptr[e + 1] - model->elem_gptr[e], kc = nk / nen;
+      const PetscInt *dep = &model->elem_dep[model->elem_ptr[e]];
+
+      PetscCall(DependentElementMass(model, e, PETSC_TRUE, Me, T, w, D));
+      for (PetscInt a = 0; a < nen; a++) {
+        PetscBool  first;
+        PetscInt   q = dep[a], off;
+        PetscReal *B;
+        if (q < 0) continue;
+        off = SpiderColumn(model, e, a, &first);
+        B   = &blk[36 * q];
+        for (PetscInt r = 0; r < kc; r++) {
+          const PetscReal *Tr = &T[(a * kc + r) * ng + off];
+          for (PetscInt u = 0; u < 6; u++)
+            for (PetscInt v = 0; v < 6; v++) B[6 * u + v] += D[6 * a + r] * Tr[u] * Tr[v];
+        }
+        for (PetscInt c = 0; c < 3; c++) sub[6 * q + c] += D[6 * a + c]; /* in the spider's row sums */
+        if (first)                                                         /* in its rotational diagonal: (T^T M_e T)_rr */
+          for (PetscInt c = 3; c < 6; c++) {
+            PetscReal v = 0;
+            for (PetscInt x = 0; x < nk; x++)
+              for (PetscInt y = 0; y < nk; y++) v += T[x * ng + off + c] * Me[x * nk + y] * T[y * ng + off + c];
+            sub[6 * q + c] += v;
+          }
+      }
+    }
+    PetscCall(PetscFree4(Me, T, w, D));
+    PetscCall(PetscFree(el));
+    PetscCall(MPIU_Allreduce(MPI_IN_PLACE, blk, (PetscMPIInt)(36 * ns), MPIU_REAL, MPIU_SUM, model->comm));
+    PetscCall(MPIU_Allreduce(MPI_IN_PLACE, sub, (PetscMPIInt)(6 * ns), MPIU_REAL, MPIU_SUM, model->comm));
+    /* rows of the spider nodes: 6 entries (their node's equations are all on the owner) */
+    PetscCall(PetscMalloc3(PetscMax(model->neq, 1), &dnz, PetscMax(model->neq, 1), &onz, PetscMax(model->neq, 1), &sprow));
+    for (PetscInt i = 0; i < model->neq; i++) {
+      dnz[i]   = 1;
+      onz[i]   = 0;
+      sprow[i] = -1;
+    }
+    for (PetscInt q = 0; q < ns; q++)
+      for (PetscInt c = 0; c < 6; c++) {
+        PetscInt eq = model->spiders[q].eq[c] - model->eq_start;
+        if (eq < 0 || eq >= model->neq) continue;
+        dnz[eq]   = 6;
+        onz[eq]   = 6;
+        sprow[eq] = 6 * q + c;
+      }
+    PetscCall(MatCreateAIJ(model->comm, model->neq, model->neq, model->neq_global, model->neq_global, 0, dnz, 0, onz, Ml));
+    for (PetscInt i = 0; i < model->neq; i++) {
+      PetscInt row = model->eq_start + i;
+      if (sprow[i] < 0) PetscCall(MatSetValue(*Ml, row, row, l[i], INSERT_VALUES));
+      else {
+        PetscInt         q = sprow[i] / 6, c = sprow[i] % 6;
+        const PetscInt  *eqs = model->spiders[q].eq;
+        PetscScalar      v[6];
+        for (PetscInt u = 0; u < 6; u++) v[u] = blk[36 * q + 6 * c + u] + (u == c ? l[i] - sub[6 * q + c] : 0);
+        PetscCall(MatSetValues(*Ml, 1, &row, 6, eqs, v, INSERT_VALUES)); /* fixed components (-1) are skipped */
+      }
+    }
+    PetscCall(MatAssemblyBegin(*Ml, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(*Ml, MAT_FINAL_ASSEMBLY));
+    PetscCall(VecRestoreArray(lump, &l));
+    PetscCall(PetscFree3(dnz, onz, sprow));
+    PetscCall(PetscFree2(blk, sub));
+  }
   PetscCall(VecDestroy(&ones));
   PetscCall(VecDestroy(&d));
   PetscCall(VecDestroy(&diag));
@@ -325,12 +579,20 @@ PetscErrorCode CmsInvariantsCompute(CmsH5 h5, CmsModel model, CmsReduction red, 
   /* The cross-product invariants from the nodal translations P_c[a, k] of Phi and Q_c[a, l] of
      M Phi (component c): with G_jc = sum_a P_j^T Q_c (M x M, nine local BLAS products),
      I5_i = G_{i+1,i+2} - G_{i+2,i+1}, I9_ij = G_ji - delta_ij sum_c G_cc, and
-     I8_ij = sum_a s_j Q_i - delta_ij sum_c s_c Q_c ((a~ b~)_ij = a_j b_i - delta_ij a.b). */
+     I8_ij = sum_a s_j Q_i - delta_ij sum_c s_c Q_c ((a~ b~)_ij = a_j b_i - delta_ij a.b); a runs
+     over this rank's nodes and then the rows of the dependent nodes (DependentRows). */
   if (nm && (o.want[5] || o.want[8] || o.want[9])) {
     const PetscScalar *p, *mp;
-    PetscInt           ldp, ldm, nn = model->nnodes;
-    PetscReal         *P, *Qm, *Gm, *S8;
-    PetscCall(PetscCalloc4(3 * PetscMax(nn, 1) * nm, &P, 3 * PetscMax(nn, 1) * nm, &Qm, 9 * nm * nm, &Gm, 9 * nm, &S8));
+    PetscInt           ldp, ldm, nn = model->nnodes, nrow = nn;
+    PetscReal         *P, *Qm, *Gm, *S8, *X;
+    if (model->nspiders) { /* rows of the dependent nodes after the nodes' */
+      PetscInt ne, *el, npairs, ngmax, nkmax;
+      PetscCall(DependentElements(model, &ne, &el, &npairs, &ngmax, &nkmax));
+      PetscCall(PetscFree(el));
+      nrow += npairs;
+    }
+    PetscCall(PetscCalloc5(3 * PetscMax(nrow, 1) * nm, &P, 3 * PetscMax(nrow, 1) * nm, &Qm, 9 * nm * nm, &Gm, 9 * nm, &S8, 3 * PetscMax(nrow, 1), &X));
+    PetscCall(PetscArraycpy(X, model->coords, 3 * nn));
     PetscCall(MatDenseGetLDA(red->Phi, &ldp));
     PetscCall(MatDenseGetLDA(MPhi, &ldm));
     PetscCall(MatDenseGetArrayRead(red->Phi, &p));
@@ -341,25 +603,26 @@ PetscErrorCode CmsInvariantsCompute(CmsH5 h5, CmsModel model, CmsReduction red, 
         NodeValues(model, a, p, ldp, k, t, r);
         NodeValues(model, a, mp, ldm, k, q, r);
         for (PetscInt c = 0; c < 3; c++) {
-          P[(c * nm + k) * nn + a]  = t[c]; /* P_c column-major nn x nm */
-          Qm[(c * nm + k) * nn + a] = q[c];
+          P[(c * nm + k) * nrow + a]  = t[c]; /* P_c column-major nrow x nm */
+          Qm[(c * nm + k) * nrow + a] = q[c];
         }
       }
     PetscCall(MatDenseRestoreArrayRead(red->Phi, &p));
     PetscCall(MatDenseRestoreArrayRead(MPhi, &mp));
+    if (model->nspiders) PetscCall(DependentRows(model, red->Phi, nm, o.lumped, nn, nrow, P, Qm, X));
     if (o.want[5] || o.want[9])
       for (PetscInt j = 0; j < 3; j++)
-        for (PetscInt c = 0; c < 3; c++) PetscCall(CmsGemm("T", nm, nm, nn, &P[j * nm * nn], nn, &Qm[c * nm * nn], nn, &Gm[(3 * j + c) * nm * nm], nm));
+        for (PetscInt c = 0; c < 3; c++) PetscCall(CmsGemm("T", nm, nm, nrow, &P[j * nm * nrow], nrow, &Qm[c * nm * nrow], nrow, &Gm[(3 * j + c) * nm * nm], nm));
     if (o.want[8])
       for (PetscInt i = 0; i < 3; i++)
         for (PetscInt j = 0; j < 3; j++)
           for (PetscInt l = 0; l < nm; l++) {
             PetscReal v = 0;
-            for (PetscInt a = 0; a < nn; a++) {
-              const PetscReal *sa = &model->coords[3 * a];
-              v += sa[j] * Qm[(i * nm + l) * nn + a];
+            for (PetscInt a = 0; a < nrow; a++) {
+              const PetscReal *sa = &X[3 * a];
+              v += sa[j] * Qm[(i * nm + l) * nrow + a];
               if (i == j)
-                for (PetscInt c = 0; c < 3; c++) v -= sa[c] * Qm[(c * nm + l) * nn + a];
+                for (PetscInt c = 0; c < 3; c++) v -= sa[c] * Qm[(c * nm + l) * nrow + a];
             }
             S8[(3 * i + j) * nm + l] = v;
           }
@@ -391,7 +654,7 @@ PetscErrorCode CmsInvariantsCompute(CmsH5 h5, CmsModel model, CmsReduction red, 
       PetscCall(CmsH5WriteRealReplicated(h5, "/invariants/I9", 3, (PetscInt[]){9, nm, nm}, I9));
       PetscCall(PetscFree(I9));
     }
-    PetscCall(PetscFree4(P, Qm, Gm, S8));
+    PetscCall(PetscFree5(P, Qm, Gm, S8, X));
   }
   PetscCall(PetscFree2(A66, GtMPhi));
   PetscCall(MatDestroy(&MPhi));
