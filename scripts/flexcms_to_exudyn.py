@@ -51,7 +51,6 @@ the missing or inconsistent item and exit 2."""
 import argparse
 import os
 import sys
-import warnings
 
 import h5py
 import numpy as np
@@ -194,9 +193,6 @@ def cms_data_from_invariants(body):
     if body.invariants_mass != "consistent":
         raise InputError(f"{body.path}: invariants with -invariants_mass {body.invariants_mass}; Exudyn's terms are "
                          "quadratic forms of the FE mass matrix: rerun with -invariants_mass consistent")
-    if body.spider_groups:
-        warnings.warn(f"{body.path}: RBE2 spiders ({', '.join(body.spider_groups)}): flexcms' I5, I8, I9 see the spider faces' mass "
-                      "only through the condensed spider nodes (approximate second-order terms); cms_from_matrices() gives the exact ones")
     I = body.invariants
     m = body.modes.shape[1]
     I1 = float(np.ravel(I[1])[0])

@@ -30,9 +30,8 @@ Checks and tolerances:
  - the flexcms fixed-boundary frequencies equal Exudyn's (eigsh of the same K_ii, M_ii): 1e-8;
    span([rigid, flexcms modes]) contains Exudyn's modes: residual < 1e-8;
  - inertia terms from the invariants = Exudyn's own from M: 1e-10 relative (mass, centre, inertia
-   tensor, I3, I4, I6, K); for I5, I8, I9 without spiders 1e-10 (modal run on the same mesh); with
-   the RBE2 spider flexcms' I5, I8, I9 see the face nodes only through the condensed spider
-   node's translational row (known approximation, NOTE with the measured size, checked < 0.1);
+   tensor, I3, I4, I6, K); I5, I8, I9 1e-10 too, with the RBE2 spider (the face nodes' share from
+   their element masses and recovered shapes) and without (modal run on the same mesh);
  - damped pendulum, (a) vs (b): max tip position difference < 1e-3 of the length (measured
    4.2e-4 L, mostly along the swing: the time to the bottom differs by 1.4e-4 relative, where the
    flexcms (mean-axis) model equals the rigid pendulum; the same with 4, 8 and 16 modes and with
@@ -165,11 +164,8 @@ def main():
         for t in ("totalMass", "chiU", "inertiaLocal", "massMatrixReduced", "stiffnessMatrixReduced", "mPhitTPsi", "mPhitTPsiTilde", "mXRefTildePsi"):
             e = dA[t] if t not in scale else np.abs(np.asarray(getattr(cmsA, t)) - np.asarray(getattr(cmsB, t))).max() / scale[t]
             c.less(f"spider model: {t} from the invariants vs Exudyn from M", e, 1e-10)
-        worst = max(dA[t] for t in ("mPsiTildePsi", "mPsiTildePsiTilde", "mXRefTildePsiTilde"))
-        print(f"NOTE (known flexcms approximation): with an RBE2 spider, I5, I8, I9 see the face nodes only through the condensed spider node's "
-              f"translational row (src/output/invariants.c): vs the exact terms max rel. {dA['mPsiTildePsi']:.1e} (I5), {dA['mXRefTildePsiTilde']:.1e} (I8), "
-              f"{dA['mPsiTildePsiTilde']:.1e} (I9)")
-        c.less("spider model: I5, I8, I9 from the invariants vs Exudyn from M", worst, 0.1, "the approximation stays small")
+        for t, i in (("mPsiTildePsi", "I5"), ("mXRefTildePsiTilde", "I8"), ("mPsiTildePsiTilde", "I9")):
+            c.less(f"spider model: {t} ({i}) from the invariants vs Exudyn from M", dA[t], 1e-10, "the face nodes eliminated by the spider included")
         bm = f2e.read_result(modal).reordered(ids)
         dm = f2e.compare_terms(f2e.cms_from_invariants(bm), f2e.cms_from_matrices(bm, f2e.fem_interface(ids, xyz, K, M)))
         c.less("no spider (modal): I5, I8, I9 terms from the invariants vs Exudyn from M",

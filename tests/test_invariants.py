@@ -73,23 +73,28 @@ def cross_invariants(h, M):
 def physical_invariants(h, M, dm, lumped):
     """All nine invariants from their definitions (file header of src/output/invariants.c) on the
     physical mesh: M (Aij) and dm (its DOF map) of a run without spiders, the shapes of the run h
-    (every mesh node; its spider nodes carry no mass of their own here). lumped: M -> the diagonal
-    of its same-component row sums."""
+    (every mesh node; a spider node carries mass only if it is a node of that run too). lumped: M ->
+    the diagonal of its same-component row sums (translations) and of its diagonal (rotations of
+    6-DOF nodes). I5, I8, I9 take the translations only."""
     node, comp, S = h["/dofs/node"][()], h["/dofs/component"][()], h["/modes/shapes"][()]
     where = {(int(a), int(c)): k for k, (a, c) in enumerate(zip(node, comp))}
     col = np.array([where[(int(a), int(c))] for a, c in zip(dm["node"], dm["component"])])
     Phi, X, cm = S[:, col].T, dm["xyz"], dm["component"]
     n, nm = Phi.shape
     R = np.zeros((n, 6))
+    tr = cm < 3
     for j in range(3):
         R[cm == j, j] = 1
         w = np.zeros(3)
         w[j] = 1
-        R[:, 3 + j] = np.cross(w, X)[np.arange(n), cm]
+        R[tr, 3 + j] = np.cross(w, X[tr])[np.arange(tr.sum()), cm[tr]]
+        R[cm == 3 + j, 3 + j] = 1
     if lumped:
         ml = np.zeros(n)
         for c in range(3):
             ml[cm == c] = M.matmat((cm == c).astype(float))[cm == c]
+        rows = np.repeat(np.arange(n), np.diff(M.indptr))
+        ml[~tr] = np.bincount(rows, M.values * (rows == M.indices), n)[~tr]
         Mx = lambda Y: ml[:, None] * Y
     else:
         Mx = M.matmat
@@ -99,7 +104,7 @@ def physical_invariants(h, M, dm, lumped):
            "I6": Phi.T @ MP}
     nodes, first = np.unique(dm["node"], return_inverse=True)
     P, Q, Xn = np.zeros((nodes.size, 3, nm)), np.zeros((nodes.size, 3, nm)), np.zeros((nodes.size, 3))
-    P[first, cm], Q[first, cm], Xn[first] = Phi, MP, X
+    P[first[tr], cm[tr]], Q[first[tr], cm[tr]], Xn[first] = Phi[tr], MP[tr], X
     I5 = np.einsum("ijk,ajm,akn->imn", np.array([[[np.sign(np.linalg.det(np.eye(3)[[i, j, k]])) for k in range(3)] for j in range(3)] for i in range(3)]), P, Q)
     PQ = np.einsum("ajm,ain->ijmn", P, Q)
     I9 = PQ - np.eye(3)[:, :, None, None] * np.einsum("iimn->mn", PQ)[None, None]
@@ -109,21 +114,40 @@ def physical_invariants(h, M, dm, lumped):
     return inv
 
 
+def physical_model(tmp, tag, args):
+    """M and the DOF map of the model without spiders (-write_matrices of a run on 1 rank)."""
+    mdir = os.path.join(tmp, tag)
+    run(tmp, tag, args + ["-cms_method", "modal", "-cms_nmodes", "1", "-invariants", "rigid", "-write_matrices", mdir], 1)
+    return read_petsc_aij(os.path.join(mdir, "M.petsc")), read_dofmap(os.path.join(mdir, "dofmap.csv"))
+
+
 def spider_checks(tmp):
-    """Spider model: the flexcms invariants (NP ranks) against physical_invariants()."""
-    mdir = os.path.join(tmp, "phys")
-    run(tmp, "phys", ["-mesh", os.path.join(MESHES, "bar_tet10.msh"), "-cms_method", "modal", "-cms_nmodes", "1", "-invariants", "rigid",
-                      "-write_matrices", mdir], 1)
-    M, dm = read_petsc_aij(os.path.join(mdir, "M.petsc")), read_dofmap(os.path.join(mdir, "dofmap.csv"))
-    args = ["-mesh", os.path.join(MESHES, "bar_tet10.msh"), "-spider", "end_a,end_b", "-spider_end_b_point", "1.05,0.02,0.01",
-            "-interface", "end_a,end_b", "-cms_method", "cb", "-cms_nmodes", "6"]
-    for conv in ("consistent", "lumped"):
-        inv, _, h = run(tmp, "sp_" + conv, args + ["-invariants_mass", conv])
-        ref = physical_invariants(h, M, dm, conv == "lumped")
-        errs = {k: rel(inv[k], ref[k]) for k in sorted(ref)}
-        worst = max(errs.values())
-        check(f"spider model ({NP} rank(s)), {conv} mass: I1..I9 = their definitions on the physical mesh", worst < 1e-10,
-              "max rel err " + ", ".join(f"{k} {v:.1e}" for k, v in errs.items()))
+    """Spider models: the flexcms invariants (NP ranks) against physical_invariants()."""
+    bar = ["-mesh", os.path.join(MESHES, "bar_tet10.msh")]
+    M, dm = physical_model(tmp, "bar", bar)
+    # end_b's spider: off its centroid at a new node, or an existing interior node at the other end
+    # (which keeps its own mass; on another rank than its face on 2 ranks)
+    inner = int(dm["node"][np.argmin(np.linalg.norm(dm["xyz"] - [0.1, 0.05, 0.025], axis=1))])
+    cb = ["-spider", "end_a,end_b", "-interface", "end_a,end_b", "-cms_method", "cb", "-cms_nmodes", "6"]
+    cases = [("bar, spider at a new node off the centroid", bar, M, dm, cb + ["-spider_end_b_point", "1.05,0.02,0.01"]),
+             ("bar, spider at a mesh node", bar, M, dm, cb + ["-spider_end_b_node", str(inner)])]
+    # a beam arm whose root node (own mass) carries the spider of a block face; a spider at an
+    # offset point on the tip of a clamped beam (dependent 6-DOF node, rotary inertia)
+    arm = ["-mesh", os.path.join(MESHES, "block_arm.msh"), "-beams", "arm", "-beam_arm_A", "1e-4", "-beam_arm_Iy", "1e-10", "-beam_arm_Iz", "1e-10",
+           "-beam_arm_J", "2e-10"]
+    tip = ["-mesh", os.path.join(MESHES, "beam_line.msh"), "-beams", "beam", "-beam_beam_A", "1e-4", "-beam_beam_Iy", "4e-9", "-beam_beam_Iz", "1e-9",
+           "-beam_beam_J", "5e-9", "-beam_beam_v", "0,1,1", "-fix", "root"]
+    cases.append(("block + beam arm on a spider", arm, *physical_model(tmp, "arm", arm),
+                  ["-spider", "xmax", "-spider_xmax_node", "1", "-interface", "xmax", "-cms_method", "cb", "-cms_nmodes", "6"]))
+    cases.append(("beam tip on an offset spider", tip, *physical_model(tmp, "tip", tip),
+                  ["-spider", "tip", "-spider_tip_point", "1.2,0.3,-0.1", "-cms_method", "modal", "-cms_nmodes", "6"]))
+    for where, base, M, dm, opt in cases:
+        for conv in ("consistent", "lumped"):
+            inv, _, h = run(tmp, "sp_" + conv, base + opt + ["-invariants_mass", conv])
+            ref = physical_invariants(h, M, dm, conv == "lumped")
+            errs = {k: rel(inv[k], ref[k]) for k in sorted(ref)}
+            check(f"{where} ({NP} rank(s)), {conv} mass: I1..I9 = their definitions on the physical model", max(errs.values()) < 1e-10,
+                  "max rel err " + ", ".join(f"{k} {v:.1e}" for k, v in errs.items()))
 
 
 def main():

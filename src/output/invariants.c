@@ -34,6 +34,8 @@
 #include "output_impl.h"
 #include <petscsf.h>
 
+static PetscLogEvent CMS_EVENT_DEPENDENT = 0; /* the dependent nodes' rows of I5, I8, I9 */
+
 typedef struct {
   PetscBool want[10]; /* want[1..9] */
   PetscBool lumped;
@@ -185,8 +187,9 @@ static PetscErrorCode DependentRows(CmsModel model, Mat Phi, PetscInt nm, PetscB
   PetscLayout        rmap;
   MPI_Datatype       unit;
   const PetscScalar *p;
-  PetscScalar       *root, *leaf;
+  PetscScalar       *root, *lchunk, *leaf;
   PetscReal         *Me, *T, *w, *D, *pg, *pe;
+  enum { CHUNK = 16 };
 
   PetscFunctionBeginUser;
   PetscCall(DependentElements(model, &ne, &el, &npairs, &ngmax, &nkmax));
@@ -205,17 +208,25 @@ static PetscErrorCode DependentRows(CmsModel model, Mat Phi, PetscInt nm, PetscB
   PetscCall(PetscSFCreate(model->comm, &sf));
   PetscCall(PetscSFSetGraphLayout(sf, rmap, nleaf, NULL, PETSC_COPY_VALUES, remote));
   PetscCall(PetscSFSetUp(sf));
-  PetscCall(PetscMalloc2(PetscMax(model->neq * nm, 1), &root, PetscMax(nleaf * nm, 1), &leaf));
+  /* whole rows of CHUNK columns at a time (a row-major copy of all of Phi would double it) */
+  PetscCall(PetscMalloc2(PetscMax(model->neq * CHUNK, 1), &root, PetscMax(nleaf * CHUNK, 1), &lchunk));
+  PetscCall(PetscMalloc1(PetscMax(nleaf * nm, 1), &leaf));
   PetscCall(MatDenseGetLDA(Phi, &ld));
   PetscCall(MatDenseGetArrayRead(Phi, &p));
-  for (PetscInt i = 0; i < model->neq; i++)
-    for (PetscInt l = 0; l < nm; l++) root[i * nm + l] = p[i + l * ld];
+  for (PetscInt c0 = 0; c0 < nm; c0 += CHUNK) {
+    PetscInt w = PetscMin(CHUNK, nm - c0);
+    for (PetscInt i = 0; i < model->neq; i++)
+      for (PetscInt l = 0; l < w; l++) root[i * w + l] = p[i + (c0 + l) * ld];
+    PetscCallMPI(MPI_Type_contiguous((PetscMPIInt)w, MPIU_SCALAR, &unit));
+    PetscCallMPI(MPI_Type_commit(&unit));
+    PetscCall(PetscSFBcastBegin(sf, unit, root, lchunk, MPI_REPLACE));
+    PetscCall(PetscSFBcastEnd(sf, unit, root, lchunk, MPI_REPLACE));
+    PetscCallMPI(MPI_Type_free(&unit));
+    for (PetscInt i = 0; i < nleaf; i++)
+      for (PetscInt l = 0; l < w; l++) leaf[i * nm + c0 + l] = lchunk[i * w + l];
+  }
   PetscCall(MatDenseRestoreArrayRead(Phi, &p));
-  PetscCallMPI(MPI_Type_contiguous((PetscMPIInt)nm, MPIU_SCALAR, &unit));
-  PetscCallMPI(MPI_Type_commit(&unit));
-  PetscCall(PetscSFBcastBegin(sf, unit, root, leaf, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(sf, unit, root, leaf, MPI_REPLACE));
-  PetscCallMPI(MPI_Type_free(&unit));
+  PetscCall(PetscFree2(root, lchunk));
   PetscCall(PetscSFDestroy(&sf));
   PetscCall(PetscMalloc6(PetscMax(nkmax * nkmax, 1), &Me, PetscMax(nkmax * ngmax, 1), &T, PetscMax(nkmax, 1), &w, 6 * CMS_ELEM_MAX_NODES, &D, PetscMax(ngmax * nm, 1), &pg, PetscMax(nkmax * nm, 1), &pe));
   for (PetscInt i = 0, g0 = 0, r = row0; i < ne; i++) {
@@ -256,7 +267,7 @@ static PetscErrorCode DependentRows(CmsModel model, Mat Phi, PetscInt nm, PetscB
     }
   }
   PetscCall(PetscFree6(Me, T, w, D, pg, pe));
-  PetscCall(PetscFree2(root, leaf));
+  PetscCall(PetscFree(leaf));
   PetscCall(PetscFree2(remote, lpos));
   PetscCall(PetscFree(el));
   PetscFunctionReturn(0);
@@ -609,7 +620,12 @@ PetscErrorCode CmsInvariantsCompute(CmsH5 h5, CmsModel model, CmsReduction red, 
       }
     PetscCall(MatDenseRestoreArrayRead(red->Phi, &p));
     PetscCall(MatDenseRestoreArrayRead(MPhi, &mp));
-    if (model->nspiders) PetscCall(DependentRows(model, red->Phi, nm, o.lumped, nn, nrow, P, Qm, X));
+    if (model->nspiders) {
+      if (!CMS_EVENT_DEPENDENT) PetscCall(PetscLogEventRegister("CmsInvDependent", MAT_CLASSID, &CMS_EVENT_DEPENDENT));
+      PetscCall(PetscLogEventBegin(CMS_EVENT_DEPENDENT, 0, 0, 0, 0));
+      PetscCall(DependentRows(model, red->Phi, nm, o.lumped, nn, nrow, P, Qm, X));
+      PetscCall(PetscLogEventEnd(CMS_EVENT_DEPENDENT, 0, 0, 0, 0));
+    }
     if (o.want[5] || o.want[9])
       for (PetscInt j = 0; j < 3; j++)
         for (PetscInt c = 0; c < 3; c++) PetscCall(CmsGemm("T", nm, nm, nrow, &P[j * nm * nrow], nrow, &Qm[c * nm * nrow], nrow, &Gm[(3 * j + c) * nm * nm], nm));
