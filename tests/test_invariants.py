@@ -130,7 +130,8 @@ def spider_checks(tmp):
     inner = int(dm["node"][np.argmin(np.linalg.norm(dm["xyz"] - [0.1, 0.05, 0.025], axis=1))])
     cb = ["-spider", "end_a,end_b", "-interface", "end_a,end_b", "-cms_method", "cb", "-cms_nmodes", "6"]
     cases = [("bar, spider at a new node off the centroid", bar, M, dm, cb + ["-spider_end_b_point", "1.05,0.02,0.01"]),
-             ("bar, spider at a mesh node", bar, M, dm, cb + ["-spider_end_b_node", str(inner)])]
+             ("bar, spider at a mesh node", bar, M, dm, cb + ["-spider_end_b_node", str(inner)]),
+             ("bar, RBE2 and RBE3 spiders", bar, M, dm, ["-spider", "end_a,end_b:rbe3", "-interface", "end_a,end_b", "-cms_method", "cb", "-cms_nmodes", "6"])]
     # a beam arm whose root node (own mass) carries the spider of a block face; a spider at an
     # offset point on the tip of a clamped beam (dependent 6-DOF node, rotary inertia)
     arm = ["-mesh", os.path.join(MESHES, "block_arm.msh"), "-beams", "arm", "-beam_arm_A", "1e-4", "-beam_arm_Iy", "1e-10", "-beam_arm_Iz", "1e-10",

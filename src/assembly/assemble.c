@@ -86,7 +86,10 @@ PetscErrorCode CmsModelElementMatrices(CmsModel model, PetscInt e, PetscReal Ke[
   case CMS_ELEM_RBE3: { /* constraint rows lag_scale (u_s - sum_d C_d u_d) = 0 and their transposes */
     const CmsSpider *sp = &model->spiders[model->elem_mat[e]];
     PetscReal        a  = sp->lag_scale, C[18];
-    for (PetscInt i = 0; i < nk * nk; i++) Ke[i] = Me[i] = 0;
+    for (PetscInt i = 0; i < nk * nk; i++) Me[i] = 0;
+    *mass = 0;
+    if (!Ke) break;
+    for (PetscInt i = 0; i < nk * nk; i++) Ke[i] = 0;
     if (nk == 12) /* (reference node, multipliers) */
       for (PetscInt k = 0; k < 6; k++) Ke[k * 12 + 6 + k] = Ke[(6 + k) * 12 + k] = a;
     else { /* (group node d: u_d, multipliers), weight in the multiplier slot */
@@ -95,7 +98,6 @@ PetscErrorCode CmsModelElementMatrices(CmsModel model, PetscInt e, PetscReal Ke[
       for (PetscInt k = 0; k < 6; k++)
         for (PetscInt c = 0; c < 3; c++) Ke[c * 9 + 3 + k] = Ke[(3 + k) * 9 + c] = -a * C[3 * k + c];
     }
-    *mass = 0;
   } break;
   default: {
     PetscReal vol;
