@@ -178,8 +178,8 @@ static PetscErrorCode DependentElementMass(CmsModel model, PetscInt e, PetscBool
    (element, dependent node d of spider s) pair, row row0 + pair of P (phi_d - phi_s), Q
    ((M_e phi_e)_d, lumped: m_d phi_d) and X (x_d - x_s); P, Q as in CmsInvariantsCompute (nrow
    rows per component and mode). The element shapes phi_e = T phi_g need the modal values of
-   every assembled DOF of the element, owned by any rank: one PetscSF broadcast of whole rows of
-   Phi. Collective. */
+   every assembled DOF of the element, owned by any rank: PetscSF broadcasts of whole rows of
+   Phi (CHUNK columns each). Collective. */
 static PetscErrorCode DependentRows(CmsModel model, Mat Phi, PetscInt nm, PetscBool lumped, PetscInt row0, PetscInt nrow, PetscReal P[], PetscReal Q[], PetscReal X[])
 {
   PetscInt           ne, npairs, ngmax, nkmax, *el, nleaf = 0, ngtot = 0, *remote, *lpos, ld;
