@@ -49,8 +49,8 @@ static PetscErrorCode PetscAdd(void *ctx, PetscInt n, const PetscInt eqs[], cons
   PetscFunctionReturn(0);
 }
 
-/* Kernel matrices of element e (kernel DOF order); mass of the element. */
-static PetscErrorCode ElementMatrices(CmsModel model, PetscInt e, PetscReal Ke[], PetscReal Me[], PetscReal *mass)
+/* Kernel matrices of element e (kernel DOF order, Ke may be NULL); mass of the element. */
+PetscErrorCode CmsModelElementMatrices(CmsModel model, PetscInt e, PetscReal Ke[], PetscReal Me[], PetscReal *mass)
 {
   const PetscReal *x  = &model->elem_coords[3 * model->elem_ptr[e]];
   PetscInt         nk = model->elem_kptr[e + 1] - model->elem_kptr[e];
@@ -78,7 +78,7 @@ static PetscErrorCode ElementMatrices(CmsModel model, PetscInt e, PetscReal Ke[]
     PetscCall(CmsElemPointMass(p->m, p->inertia, M6));
     for (PetscInt i = 0; i < nk; i++)
       for (PetscInt j = 0; j < nk; j++) {
-        Ke[i * nk + j] = 0;
+        if (Ke) Ke[i * nk + j] = 0;
         Me[i * nk + j] = M6[i * 6 + j];
       }
     *mass = p->m;
@@ -86,7 +86,10 @@ static PetscErrorCode ElementMatrices(CmsModel model, PetscInt e, PetscReal Ke[]
   case CMS_ELEM_RBE3: { /* constraint rows lag_scale (u_s - sum_d C_d u_d) = 0 and their transposes */
     const CmsSpider *sp = &model->spiders[model->elem_mat[e]];
     PetscReal        a  = sp->lag_scale, C[18];
-    for (PetscInt i = 0; i < nk * nk; i++) Ke[i] = Me[i] = 0;
+    for (PetscInt i = 0; i < nk * nk; i++) Me[i] = 0;
+    *mass = 0;
+    if (!Ke) break;
+    for (PetscInt i = 0; i < nk * nk; i++) Ke[i] = 0;
     if (nk == 12) /* (reference node, multipliers) */
       for (PetscInt k = 0; k < 6; k++) Ke[k * 12 + 6 + k] = Ke[(6 + k) * 12 + k] = a;
     else { /* (group node d: u_d, multipliers), weight in the multiplier slot */
@@ -95,7 +98,6 @@ static PetscErrorCode ElementMatrices(CmsModel model, PetscInt e, PetscReal Ke[]
       for (PetscInt k = 0; k < 6; k++)
         for (PetscInt c = 0; c < 3; c++) Ke[c * 9 + 3 + k] = Ke[(3 + k) * 9 + c] = -a * C[3 * k + c];
     }
-    *mass = 0;
   } break;
   default: {
     PetscReal vol;
@@ -187,7 +189,7 @@ PetscErrorCode CmsModelAssemble(CmsModel model, CmsTimer *timer)
     PetscReal       me = 0;
 
     PetscCall(PetscLogEventBegin(CMS_EVENT_ELEMENT, 0, 0, 0, 0));
-    fail = ElementMatrices(model, e, Ke, Me, &me);
+    fail = CmsModelElementMatrices(model, e, Ke, Me, &me);
     PetscCall(PetscLogEventEnd(CMS_EVENT_ELEMENT, 0, 0, 0, 0));
     if (fail) {
       /* printed now: another rank may abort the job as soon as the failure is collective */
