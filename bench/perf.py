@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """flexcms performance benchmark (issue #7): Craig-Bampton of the 165k-DOF steel bar.
 
-    python3 bench/perf.py [--np 1 2] [--repeats 3] [--variants default,random_start,slepc,baseline] [--large]
+    python3 bench/perf.py [--np 1 2] [--repeats 3] [--variants default,slepc,baseline] [--large]
 
 The part: meshes/bar_bench.geo (1.0 x 0.1 x 0.05 m, tet10, ~55,000 nodes, ~165,600 DOF), steel
 E 2.1e11 Pa, nu 0.3, rho 7850 kg/m^3, free, an RBE2 spider on each end face (end_a, end_b) as the
@@ -18,8 +18,7 @@ For every variant and rank count, --repeats runs; per run:
 Times are medians over the repeats; the ratio is the median of the per-run ratios. The 2-rank
 parallel efficiency T1 / (2 T2) is reported per stage when both rank counts ran.
 
-Variants: default (what a user gets), random_start (-fixed_block_start_rigid false: the block
-eigensolver from pseudo-random start vectors only, as before), slepc (-fixed_eigensolver slepc: the previous eigensolver),
+Variants: default (what a user gets), slepc (-fixed_eigensolver slepc: the previous eigensolver),
 baseline (the pipeline before issue #7: SLEPc eigensolver, PETSc MatSetValues assembly,
 input node order). --large adds the 10^6-DOF variant (gmsh -setnumber h 0.0047), one run per rank count.
 
@@ -40,7 +39,6 @@ ROOT = methods.ROOT
 CB = ["-cms_method", "cb", "-cms_nmodes", "20", "-cms_orthonormalize", "true"] + methods.SPIDERS + methods.INTERFACE
 VARIANTS = {
     "default": [],
-    "random_start": ["-fixed_block_start_rigid", "false"],
     "slepc": ["-fixed_eigensolver", "slepc"],
     "baseline": ["-fixed_eigensolver", "slepc", "-cms_assembly", "petsc", "-cms_node_order", "input"],
 }
@@ -124,7 +122,7 @@ def main():
     ap.add_argument("--geo", default=os.path.join(ROOT, "meshes", "bar_bench.geo"))
     ap.add_argument("--np", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--variants", default="default,random_start,slepc,baseline")
+    ap.add_argument("--variants", default="default,slepc,baseline")
     ap.add_argument("--large", action="store_true", help="also the 10^6-DOF variant (gmsh -setnumber h 0.0047), default variant, 1 run per rank count")
     ap.add_argument("--work", default=None)
     ap.add_argument("--results", default=methods.RESULTS)

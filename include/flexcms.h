@@ -259,7 +259,6 @@ typedef struct {
   PetscInt   its;
   EPS        eps; /* kept alive (with the shared KSP set up) when res->keep is set on entry */
   PetscBool  keep;
-  Mat        X0;  /* block solver: optional start vectors (columns, row layout of B), set on entry, not owned */
 } CmsEigenResult;
 
 PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev, PetscInt ndefl, Vec defl[], const char prefix[], CmsEigenResult *res);

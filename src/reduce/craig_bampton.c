@@ -49,32 +49,7 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
   PetscCall(CmsStagePush(timer, CMS_STAGE_EIGEN));
   PetscCall(PetscMemzero(&eig, sizeof(eig)));
   if (nm > 0) {
-    Mat            X0 = NULL;
-    PetscErrorCode ierr;
-    PetscBool      rigid_start = PETSC_TRUE;
-    PetscCall(PetscOptionsGetBool(NULL, NULL, "-fixed_block_start_rigid", &rigid_start, NULL));
-    if (red->R && rigid_start) { /* start from the interior part of the rigid motions: S M R are the
-                               static deflections under inertia loads, close to the lowest modes */
-      const PetscScalar *r;
-      PetscScalar       *x;
-      const PetscInt    *ii;
-      PetscInt           ldr, ldx, nil;
-      PetscCall(ISGetLocalSize(is_i, &nil));
-      PetscCall(MatCreateDense(comm, nil, PETSC_DECIDE, PETSC_DETERMINE, 6, NULL, &X0));
-      PetscCall(MatDenseGetLDA(red->R, &ldr));
-      PetscCall(MatDenseGetLDA(X0, &ldx));
-      PetscCall(MatDenseGetArrayRead(red->R, &r));
-      PetscCall(MatDenseGetArrayWrite(X0, &x));
-      PetscCall(ISGetIndices(is_i, &ii));
-      for (PetscInt j = 0; j < 6; j++)
-        for (PetscInt k = 0; k < nil; k++) x[k + j * ldx] = r[(ii[k] - rstart) + j * ldr];
-      PetscCall(ISRestoreIndices(is_i, &ii));
-      PetscCall(MatDenseRestoreArrayWrite(X0, &x));
-      PetscCall(MatDenseRestoreArrayRead(red->R, &r));
-      eig.X0 = X0;
-    }
-    ierr = CmsEigenSolve(&f, Mii, 0.0, nm, 0, NULL, "fixed_", &eig);
-    PetscCall(MatDestroy(&X0));
+    PetscErrorCode ierr = CmsEigenSolve(&f, Mii, 0.0, nm, 0, NULL, "fixed_", &eig);
     if (ierr) { /* release everything before reporting */
       PetscCall(MatDestroy(&Psi));
       PetscCall(CmsFactorDestroy(&f));

@@ -259,7 +259,6 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
     PetscCall(PetscLogEventRegister("CmsBlockOrth", MAT_CLASSID, &CMS_EVENT_BLOCK_ORTH));
     PetscCall(PetscLogEventRegister("CmsBlockRR", MAT_CLASSID, &CMS_EVENT_BLOCK_RR));
   }
-  Mat X0 = res->X0;
   {
     PetscBool keep = res->keep;
     PetscCall(PetscMemzero(res, sizeof(*res)));
@@ -285,17 +284,8 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
     PetscInt     ld, k;
     PetscCall(MatDenseGetLDA(W, &ld));
     PetscCall(MatDenseGetArrayWrite(W, &x));
-    PetscInt           n0 = 0, ld0;
-    const PetscScalar *x0;
-    if (X0) {
-      PetscCall(MatGetSize(X0, NULL, &n0));
-      n0 = PetscMin(n0, o.b);
-      PetscCall(MatDenseGetLDA(X0, &ld0));
-      PetscCall(MatDenseGetArrayRead(X0, &x0));
-    }
     for (PetscInt j = 0; j < o.b; j++)
-      for (PetscInt i = 0; i < n; i++) x[i + j * ld] = j < n0 ? x0[i + j * ld0] : StartValue(rstart + i, j);
-    if (X0) PetscCall(MatDenseRestoreArrayRead(X0, &x0));
+      for (PetscInt i = 0; i < n; i++) x[i + j * ld] = StartValue(rstart + i, j);
     PetscCall(MatDenseRestoreArrayWrite(W, &x));
     PetscCall(MatAssemblyBegin(W, MAT_FINAL_ASSEMBLY));
     PetscCall(MatAssemblyEnd(W, MAT_FINAL_ASSEMBLY));
