@@ -17,8 +17,10 @@ against the .h5 file:
     01 12 23 30 45 56 67 74 04 15 26 37) to 1e-9 of the element size;
   * subset: only elements whose nodes are all written, plus a Polyvertex grid of all written nodes;
   * if meshio is importable, it reads the single-grid files back (points, cells, every mode)."""
+import json
 import os
 import re
+import shutil
 import subprocess
 import tempfile
 import xml.etree.ElementTree as ET
@@ -119,6 +121,22 @@ def check(c, label, h5, tmp, expect_types, subset=False, n_expected=None):
         c.true(f"{label}: every node but the new spider nodes is in some element", np.all(used | spider_nodes))
     else:
         c.equal(f"{label}: Polyvertex grid of every written node", types.get("Polyvertex"), nn)
+    # ParaView itself (pvpython, installed by scripts/setup.sh): its two XDMF readers load every
+    # grid with all written points (coordinates exact), the elements, and every mode's vector equal
+    # to /modes/translations (exact: the readers take the doubles from the .h5)
+    pv = shutil.which("pvpython")
+    c.true(f"{label}: ParaView's pvpython available (bash scripts/setup.sh installs python3-paraview)", pv is not None)
+    if pv:
+        p = subprocess.run([pv, os.path.join(os.path.dirname(os.path.abspath(__file__)), "pv_read_xdmf.py"), os.path.abspath(xmf), os.path.abspath(h5)],
+                           capture_output=True, text=True, timeout=300)
+        line = [x for x in p.stdout.splitlines() if x.startswith("PVJSON ")]
+        c.true(f"{label}: pvpython read the .xmf (exit {p.returncode})", p.returncode == 0 and len(line) == 1, (p.stderr.strip().splitlines() or [""])[-1])
+        if line:
+            ncells = sum(f[f"/mesh/topology/{t}"].shape[0] for t in f["/mesh/topology"]) if "/mesh/topology" in f else 0
+            for reader, grids in json.loads(line[0][7:]).items():
+                ok = grids and all(g["points"] == nn and g["xyz_err"] == 0 and g["modes"] == len(modes) and g["mode_err"] == 0 for g in grids)
+                c.true(f"{label}: ParaView {reader}: {len(grids)} grid(s), each with the {nn} points and all {len(modes)} modes exact", ok, str(grids)[:300])
+                c.equal(f"{label}: ParaView {reader}: cells", sum(g["cells"] for g in grids), ncells)
     try:  # optional second reader (single-grid files; meshio does not read grid collections)
         import meshio
     except ImportError:
