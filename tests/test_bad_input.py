@@ -91,6 +91,7 @@ def main():
             ("rbe3 area weights without faces", ["-mesh", SPG, "-spider", "xmax_edge:rbe3", "-spider_xmax_edge_weights", "area", "-interface", "xmax_edge"] + MAT, 2, "no solid element face"),
             ("rbe3 unknown weighting", ["-mesh", BAR, "-spider", "end_a:rbe3", "-spider_end_a_weights", "volume", "-interface", "end_a"] + MAT, 2, "unknown RBE3 weighting"),
             ("weights on an rbe2 spider", ["-mesh", BAR, "-spider", "end_a", "-spider_end_a_weights", "area", "-interface", "end_a"] + MAT, 2, "RBE3 spiders only"),
+            ("rbe2 interface on a mechanism", ["-mesh", os.path.join(MESHES, "mechanism.msh"), "-spider", "face_a", "-interface", "face_a", "-cms_method", "cb", "-cms_nmodes", "4"] + MAT, 3, "mechanism"),
             ("rbe3 interface on a mechanism", ["-mesh", os.path.join(MESHES, "mechanism.msh"), "-spider", "face_a:rbe3", "-interface", "face_a", "-cms_method", "cb", "-cms_nmodes", "4"] + MAT, 3, "RBE3 constraints"),
             ("overlapping rbe3 and rbe2 spiders", ["-mesh", SPG, "-spider", "xmax:rbe3,xmax_edge", "-interface", "xmax"] + MAT, 2, '"xmax" and "xmax_edge" overlap'),
             ("unknown spider type", ["-mesh", BAR, "-spider", "end_a:rbe5", "-interface", "end_a"] + MAT, 2, "rbe5"),

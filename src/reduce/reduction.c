@@ -171,8 +171,12 @@ PetscErrorCode CmsReductionCompute(CmsReduction red, CmsTimer *timer)
       }
     }
     if (nbad) {
-      PetscCall(PetscFPrintf(red->comm, PETSC_STDERR, "flexcms: %s: %" PetscInt_FMT " normal mode(s) fail the residual tolerance %g (worst: raw mode %" PetscInt_FMT ", residual %g)\n", red->allow_unconverged ? "WARNING" : "error", nbad, (double)red->resid_tol, worst + 1, (double)rmax));
-      PetscCheck(red->allow_unconverged, red->comm, PETSC_ERR_NOT_CONVERGED, "%" PetscInt_FMT " normal mode(s) not converged to -cms_residual_tol %g (tighten -fixed_eps_tol/-free_eps_tol, or accept with -cms_allow_unconverged)", nbad, (double)red->resid_tol);
+      /* a relative residual of order 1 or more is no convergence problem: the factorization is
+         not an inverse, i.e. the factored matrix is (numerically) singular */
+      const char *why = rmax >= 1 ? "; a residual above 1 means the factored matrix is singular: a mechanism (parts joined at a point or a line), or a part not held by its supports and interfaces" : "";
+      PetscCall(PetscFPrintf(red->comm, PETSC_STDERR, "flexcms: %s: %" PetscInt_FMT " normal mode(s) fail the residual tolerance %g (worst: raw mode %" PetscInt_FMT ", residual %g)%s\n", red->allow_unconverged ? "WARNING" : "error", nbad, (double)red->resid_tol, worst + 1, (double)rmax, why));
+      PetscCheck(red->allow_unconverged, red->comm, PETSC_ERR_NOT_CONVERGED, "%" PetscInt_FMT " normal mode(s) not converged to -cms_residual_tol %g (%s)", nbad, (double)red->resid_tol,
+                 rmax >= 1 ? "singular model: see above" : "tighten -fixed_eps_tol/-free_eps_tol, or accept with -cms_allow_unconverged");
     }
   }
   PetscCall(CmsStagePush(timer, CMS_STAGE_PROJECT));
