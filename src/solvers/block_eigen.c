@@ -161,8 +161,9 @@ static PetscErrorCode GetOptions(const char prefix[], PetscInt nev, PetscInt roo
   PetscBool flg;
 
   PetscFunctionBeginUser;
-  /* defaults measured on the benchmark part (bench/README.md): blocks of 4-12, a basis of
-     2 nev + 5 blocks; a block solve costs about one single solve plus a little per column */
+  /* defaults measured on the benchmark part (bench/README.md, README "Performance"): blocks of
+     4-12, a basis of 2 nev + 9 blocks; a block solve costs about one single solve plus a little
+     per column */
   o->b     = PetscMin(PetscMax(4, (nev + 4) / 3), 12);
   o->ncv   = 0;
   o->maxit = 100;
@@ -179,7 +180,7 @@ static PetscErrorCode GetOptions(const char prefix[], PetscInt nev, PetscInt roo
   PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%sblock_max_it", prefix));
   PetscCall(PetscOptionsGetInt(NULL, NULL, opt, &o->maxit, &flg));
   o->b = PetscMin(o->b, room);
-  if (!o->ncv) o->ncv = 2 * nev + 5 * o->b;
+  if (!o->ncv) o->ncv = 2 * nev + 9 * o->b;
   o->ncv = PetscMin(PetscMax(o->ncv, nev + 2 * o->b), room);
   PetscFunctionReturn(0);
 }
