@@ -33,17 +33,33 @@ def dof_index(res):
     return {(int(n), int(k)): i for i, (n, k) in enumerate(zip(node, comp))}
 
 
+# element type of /mesh/topology: (corner nodes, nodes of a face), VTK order (corners first)
+FACE = {"tet10": (4, 6), "hex20": (8, 8)}
+
+
+def polygon_area(p):
+    """Area of a planar convex polygon given by its corners in any order."""
+    c = p.mean(axis=0)
+    n = np.cross(p[1] - p[0], p[2] - p[0])
+    e1 = (p[0] - c) / np.linalg.norm(p[0] - c)
+    e2 = np.cross(n / np.linalg.norm(n), e1)
+    q = p[np.argsort(np.arctan2((p - c) @ e2, (p - c) @ e1))]
+    return 0.5 * np.linalg.norm(sum(np.cross(q[k] - c, q[(k + 1) % len(q)] - c) for k in range(len(q))))
+
+
 def area_weights(res, on_face):
-    """Tributary areas: every hex20 whose 8 face nodes lie on the face gives area/8 to each
-    (structured axis-aligned rectangles: area from the coordinate ranges)."""
+    """Tributary areas, computed from the element connectivity written by -output_xdmf: every
+    element with a whole face on the group (all its face nodes) gives the face's area (of its
+    corner polygon) in equal shares to the face's nodes."""
     xyz = res["/mesh/coordinates"]
     w = np.zeros(len(xyz))
-    for el in res["/mesh/topology/hex20"]:
-        f = [i for i in el if on_face[i]]
-        if len(f) == 8:
-            p = xyz[f]
-            area = np.ptp(p[:, 0]) * np.ptp(p[:, 1]) if np.ptp(p[:, 2]) == 0 else np.ptp(p[:, 1]) * np.ptp(p[:, 2])
-            w[f] += area / 8
+    for t, (ncorner, nface) in FACE.items():
+        if f"/mesh/topology/{t}" not in res:
+            continue
+        for el in res[f"/mesh/topology/{t}"]:
+            f = [i for i in el if on_face[i]]
+            if len(f) == nface:
+                w[f] += polygon_area(xyz[[i for i in el[:ncorner] if on_face[i]]]) / nface
     return w
 
 
@@ -89,7 +105,7 @@ def test_no_stiffening(c, np_):
     solid = res["/mesh/attachment"] == 0
     for s, x in enumerate((0.0, 1.0)):
         on = solid & (np.abs(xyz[:, 0] - x) < 1e-12)
-        w = np.ones(len(xyz)) if s == 0 else area_weights_tet(res, on)
+        w = np.ones(len(xyz)) if s == 0 else area_weights(res, on)
         cen = (w[on, None] * xyz[on]).sum(axis=0) / w[on].sum()
         c.less(f"bar: RBE3 {'end_a' if s == 0 else 'end_b'} position - weighted centroid", float(np.max(np.abs(res["/spiders/position"][s] - cen))), 1e-14)
         # the fit is solved to round-off: a 6x6 system of condition ~1e3 on O(1) data
@@ -109,20 +125,6 @@ def test_no_stiffening(c, np_):
     c.close("plate: total tributary area", float(w.sum()), 1.0, rtol=1e-12, why="the 1 x 1 face")
     c.less("plate: RBE3 bottom (area): reference motion vs the weighted rigid fit, all modes", fit_error(p1, 0, on, w), 1e-10)
     return a
-
-
-def area_weights_tet(res, on_face):
-    """Tributary areas on a planar face of tet10s: every element with 6 nodes on the face gives
-    the area of its corner triangle / 6 to each (corners: VTK indices 0..3)."""
-    xyz = res["/mesh/coordinates"]
-    w = np.zeros(len(xyz))
-    for el in res["/mesh/topology/tet10"]:
-        f = [i for i in el if on_face[i]]
-        if len(f) == 6:
-            cs = [i for i in el[:4] if on_face[i]]
-            p = xyz[cs]
-            w[f] += 0.5 * np.linalg.norm(np.cross(p[1] - p[0], p[2] - p[0])) / 6
-    return w
 
 
 def test_craig_bampton(c, np_):

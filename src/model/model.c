@@ -143,6 +143,7 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
   PetscInt     nn0 = mesh->nnodes, nsp = model->nspiders, nn = nn0, ne, neq = 0, nfixed = 0, nbound = 0, npoints = 0, max_id = 0;
   PetscInt    *fixmask, *newidx, *order, *node_eq, *ncomp, *dep, *attach, *eptr, *eind, *sp_node, *pm_of, *in_sp, nlag = 0;
   PetscReal  **rbe3_w;
+  const CmsGroup **sp_grp; /* each spider's group */
   PetscBool   *iface;
   PetscReal   *xyz;
   PetscInt    *ids;
@@ -168,6 +169,7 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
   /* nodes: the mesh's, then one new node per spider without -spider_<group>_node */
   for (PetscInt n = 0; n < nn0; n++) max_id = PetscMax(max_id, mesh->node_ids[n]);
   PetscCall(PetscMalloc1(PetscMax(nsp, 1), &sp_node));
+  PetscCall(PetscMalloc1(PetscMax(nsp, 1), &sp_grp));
   for (PetscInt s = 0; s < nsp; s++) {
     if (model->spiders[s].mesh_node >= 0) {
       sp_node[s] = -1;
@@ -199,7 +201,7 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
     PetscReal       c[3] = {0, 0, 0};
 
     PetscCall(FindGroup(model, mesh, sp->group, "-spider", &g));
-    grp = &mesh->groups[g];
+    grp = sp_grp[s] = &mesh->groups[g];
     PetscCheck(grp->nnodes > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "spider group \"%s\" has no node of the model", sp->group);
     for (PetscInt k = 0; k < grp->nnodes; k++) {
       PetscInt n = grp->nodes[k];
@@ -310,13 +312,7 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
   PetscCall(PetscMalloc2(ne + npoints, &epart, nn, &npart));
   PetscCall(CmsMeshPartition(ne, eptr, eind, nn0, size, epart, npart));
   for (PetscInt s = 0; s < nsp; s++)
-    if (sp_node[s] >= nn0) {
-      const CmsGroup *grp;
-      PetscInt        g;
-      PetscCall(CmsMeshFindGroup(mesh, model->spiders[s].group, &g));
-      grp               = &mesh->groups[g];
-      npart[sp_node[s]] = npart[grp->nodes[0]];
-    }
+    if (sp_node[s] >= nn0) npart[sp_node[s]] = npart[sp_grp[s]->nodes[0]];
   /* new node numbering: by owning rank; inside a rank breadth-first (locality, default) or input order */
   PetscCall(PetscMalloc3(nn, &newidx, nn, &order, (size_t)nn * CMS_MAX_COMP, &node_eq));
   PetscCall(PetscCalloc2(size, &P->node_count, size, &P->eq_count));
@@ -463,11 +459,8 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
     /* RBE3 constraint elements: (node, multipliers 0-2, 3-5) on the node's rank, (reference
        node, multipliers) on the reference's rank; not counted as mesh elements */
     for (PetscInt s = 0; s < nsp; s++) {
-      const CmsGroup *grp;
-      PetscInt        g;
+      const CmsGroup *grp = sp_grp[s];
       if (model->spiders[s].type != CMS_SPIDER_RBE3) continue;
-      PetscCall(CmsMeshFindGroup(mesh, model->spiders[s].group, &g));
-      grp = &mesh->groups[g];
       for (PetscInt k = 0; k < grp->nnodes; k++) {
         P->eint[npart[grp->nodes[k]]] += 5 + 3 + 3 * 3;
         P->ereal[npart[grp->nodes[k]]] += 9;
@@ -504,12 +497,9 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
       roff[r] += 3 * nen;
     }
     for (PetscInt s = 0; s < nsp; s++) {
-      const CmsSpider *sp = &model->spiders[s];
-      const CmsGroup  *grp;
-      PetscInt         g;
+      const CmsSpider *sp  = &model->spiders[s];
+      const CmsGroup  *grp = sp_grp[s];
       if (sp->type != CMS_SPIDER_RBE3) continue;
-      PetscCall(CmsMeshFindGroup(mesh, sp->group, &g));
-      grp = &mesh->groups[g];
       for (PetscInt k = 0; k <= grp->nnodes; k++) {
         PetscBool  ref = (PetscBool)(k == grp->nnodes);
         PetscInt   n = ref ? sp_node[s] : grp->nodes[k], r = npart[n], nen = ref ? 2 : 3, kc = ref ? 6 : 3;
@@ -552,6 +542,7 @@ static PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, Pets
   for (PetscInt s = 0; s < nsp; s++) PetscCall(PetscFree(rbe3_w[s]));
   PetscCall(PetscFree(rbe3_w));
   PetscCall(PetscFree(sp_node));
+  PetscCall(PetscFree(sp_grp));
   PetscCall(CmsStagePop(timer));
   PetscFunctionReturn(0);
 }

@@ -468,53 +468,45 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
     }
   }
 
-  if (failcode) { /* release everything, then stop with the diagnosis */
-    PetscCall(PetscFree4(H, Hs, theta, rest));
-    PetscCall(PetscFree3(C, R, Y));
-    PetscCall(MatDestroy(&V));
-    PetscCall(MatDestroy(&MV));
-    PetscCall(MatDestroy(&W));
-    PetscCall(MatDestroy(&MW));
-    PetscCall(MatDestroy(&MD));
-    SETERRQ(comm, failcode, "%s", fail);
-  }
   /* Refined Ritz vectors: one implicit inverse-iteration step, x' = S x / theta = x + Q (R y) / theta
      from the Krylov relation (no solve); their residual K x' - lambda M x' = -(lambda - sigma)^2 M r
      involves M, not A, so it is of the size of the estimate. A small Rayleigh-Ritz on span(X')
      makes them M-orthonormal again. Where the rounding of the basis spoils that (ill-conditioned
      pencils: thin plates, large shifts), a true inverse-iteration step (one block solve, SLEPc's
      "purification") follows. Residuals ||K x - lambda M x|| / (max(|lambda|, |sigma|) ||M x||). */
-  res->nconv = nev;
-  res->its   = it;
-  PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, nev, NULL, &res->V));
-  PetscCall(PetscMalloc2(nev, &res->lambda, nev, &res->resid));
-  {
-    Mat        X, MX;
-    PetscReal *G, rmax;
+  if (!failcode) {
+    res->nconv = nev;
+    res->its   = it;
+    PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, nev, NULL, &res->V));
+    PetscCall(PetscMalloc2(nev, &res->lambda, nev, &res->resid));
+    {
+      Mat        X, MX;
+      PetscReal *G, rmax;
 
-    PetscCall(PetscCalloc1(nv * nev, &G));
-    for (PetscInt j = 0; j < nev; j++) {
-      for (PetscInt i = 0; i < nritz; i++) G[i + j * nv] = Y[i + j * nritz];
-      for (PetscInt i = nritz; i < nv; i++) {
-        PetscReal s = 0;
-        for (PetscInt l = 0; l < nritz; l++) s += H[i + l * o.ncv] * Y[l + j * nritz];
-        G[i + j * nv] = s / theta[j];
+      PetscCall(PetscCalloc1(nv * nev, &G));
+      for (PetscInt j = 0; j < nev; j++) {
+        for (PetscInt i = 0; i < nritz; i++) G[i + j * nv] = Y[i + j * nritz];
+        for (PetscInt i = nritz; i < nv; i++) {
+          PetscReal s = 0;
+          for (PetscInt l = 0; l < nritz; l++) s += H[i + l * o.ncv] * Y[l + j * nritz];
+          G[i + j * nv] = s / theta[j];
+        }
       }
-    }
-    PetscCall(Combine(V, MV, nv, G, nev, &X, &MX));
-    PetscCall(PetscFree(G));
-    PetscCall(RitzFinish(f, sigma, X, MX, prefix, res, &rmax));
-    if (rmax > o.purify_tol) {
-      PetscCall(PetscInfo(NULL, "%sblock: refined residual %g above %g: one inverse-iteration step\n", prefix, (double)rmax, (double)o.purify_tol));
-      PetscCall(KSPMatSolve(f->ksp, MX, X)); /* MX holds M x'' on return of RitzFinish */
-      nsolve += nev;
-      PetscCall(CmsMatMatMult(B, X, MAT_REUSE_MATRIX, &MX));
+      PetscCall(Combine(V, MV, nv, G, nev, &X, &MX));
+      PetscCall(PetscFree(G));
       PetscCall(RitzFinish(f, sigma, X, MX, prefix, res, &rmax));
+      if (rmax > o.purify_tol) {
+        PetscCall(PetscInfo(NULL, "%sblock: refined residual %g above %g: one inverse-iteration step\n", prefix, (double)rmax, (double)o.purify_tol));
+        PetscCall(KSPMatSolve(f->ksp, MX, X)); /* MX holds M x'' on return of RitzFinish */
+        nsolve += nev;
+        PetscCall(CmsMatMatMult(B, X, MAT_REUSE_MATRIX, &MX));
+        PetscCall(RitzFinish(f, sigma, X, MX, prefix, res, &rmax));
+      }
+      PetscCall(MatDestroy(&MX));
+      PetscCall(MatDestroy(&X));
     }
-    PetscCall(MatDestroy(&MX));
-    PetscCall(MatDestroy(&X));
+    PetscCall(PetscInfo(NULL, "%sblock: %" PetscInt_FMT " solves, %" PetscInt_FMT " restarts\n", prefix, nsolve, it));
   }
-  PetscCall(PetscInfo(NULL, "%sblock: %" PetscInt_FMT " solves, %" PetscInt_FMT " restarts\n", prefix, nsolve, it));
   PetscCall(PetscFree4(H, Hs, theta, rest));
   PetscCall(PetscFree3(C, R, Y));
   PetscCall(MatDestroy(&V));
@@ -522,5 +514,6 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
   PetscCall(MatDestroy(&W));
   PetscCall(MatDestroy(&MW));
   PetscCall(MatDestroy(&MD));
+  PetscCheck(!failcode, comm, failcode, "%s", fail); /* after the release: the diagnosis of the loop */
   PetscFunctionReturn(0);
 }

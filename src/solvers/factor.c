@@ -3,6 +3,29 @@
 #include "flexcms.h"
 #include <petscblaslapack.h>
 
+/* MUMPS control -<prefix>mat_mumps_<name> = value unless the user gave it. */
+static PetscErrorCode MumpsDefault(const char prefix[], const char name[], const char value[])
+{
+  char      opt[256];
+  PetscBool set;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%smat_mumps_%s", prefix, name));
+  PetscCall(PetscOptionsHasName(NULL, NULL, opt, &set));
+  if (!set) PetscCall(PetscOptionsSetValue(NULL, opt, value));
+  PetscFunctionReturn(0);
+}
+
+/* An inertia from MatGetInertia needs MUMPS to keep the root node out of ScaLAPACK
+   (ICNTL(13) = 1) and to detect null pivots (ICNTL(24) = 1). */
+static PetscErrorCode MumpsInertiaDefaults(const char prefix[])
+{
+  PetscFunctionBeginUser;
+  PetscCall(MumpsDefault(prefix, "icntl_13", "1"));
+  PetscCall(MumpsDefault(prefix, "icntl_24", "1"));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTimer *timer, CmsFactor *f)
 {
   PC             pc;
@@ -18,16 +41,9 @@ PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTim
   PetscCall(MatSetOption(A, MAT_SYMMETRIC, PETSC_TRUE));
   /* SPD: Cholesky without pivoting (MUMPS SYM = 1); with RBE3 multipliers the matrix is a
      saddle point: LDL^T with pivoting (SYM = 2), and its inertia must be exactly nlag negative
-     pivots (positive definite on the constraint space), which needs ICNTL(13) = 1 and ICNTL(24) = 1 */
+     pivots (positive definite on the constraint space) */
   PetscCall(MatSetOption(A, MAT_SPD, nlag ? PETSC_FALSE : PETSC_TRUE));
-  if (nlag)
-    for (PetscInt k = 0; k < 2; k++) {
-      char      opt[256];
-      PetscBool set;
-      PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%smat_mumps_icntl_%s", prefix, k ? "24" : "13"));
-      PetscCall(PetscOptionsHasName(NULL, NULL, opt, &set));
-      if (!set) PetscCall(PetscOptionsSetValue(NULL, opt, "1"));
-    }
+  if (nlag) PetscCall(MumpsInertiaDefaults(prefix));
   PetscCall(KSPCreate(PetscObjectComm((PetscObject)A), &f->ksp));
   PetscCall(KSPSetOptionsPrefix(f->ksp, prefix));
   PetscCall(KSPSetOperators(f->ksp, A, A));
@@ -38,13 +54,7 @@ PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTim
   PetscCall(KSPSetErrorIfNotConverged(f->ksp, PETSC_TRUE));
   /* default ordering: PORD (ICNTL(7) = 4), the least fill and fastest factorization among the
      orderings of Debian's MUMPS on the benchmark part (bench/README.md); an option overrides it */
-  {
-    char      opt[256];
-    PetscBool set;
-    PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%smat_mumps_icntl_7", prefix));
-    PetscCall(PetscOptionsHasName(NULL, NULL, opt, &set));
-    if (!set) PetscCall(PetscOptionsSetValue(NULL, opt, "4"));
-  }
+  PetscCall(MumpsDefault(prefix, "icntl_7", "4"));
   PetscCall(KSPSetFromOptions(f->ksp));
   PetscCall(PetscTime(&t0));
   PetscCall(KSPSetUp(f->ksp));
@@ -140,7 +150,6 @@ PetscErrorCode CmsSturmCount(Mat A, Mat B, PetscReal lambda, PetscInt *count)
   KSP      ksp;
   PC       pc;
   PetscInt nneg, nzero, npos;
-  char     opt[64];
 
   PetscFunctionBeginUser;
   PetscCall(MatDuplicate(A, MAT_COPY_VALUES, &C));
@@ -154,14 +163,7 @@ PetscErrorCode CmsSturmCount(Mat A, Mat B, PetscReal lambda, PetscInt *count)
   PetscCall(KSPGetPC(ksp, &pc));
   PetscCall(PCSetType(pc, PCCHOLESKY));
   PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
-  /* the inertia needs MUMPS to keep the root node out of ScaLAPACK (ICNTL(13) = 1) and to
-     detect null pivots (ICNTL(24) = 1) */
-  for (PetscInt k = 0; k < 2; k++) {
-    PetscBool set;
-    PetscCall(PetscStrncpy(opt, k ? "-sturm_mat_mumps_icntl_24" : "-sturm_mat_mumps_icntl_13", sizeof(opt)));
-    PetscCall(PetscOptionsHasName(NULL, NULL, opt, &set));
-    if (!set) PetscCall(PetscOptionsSetValue(NULL, opt, "1"));
-  }
+  PetscCall(MumpsInertiaDefaults("sturm_"));
   PetscCall(KSPSetFromOptions(ksp));
   PetscCall(KSPSetUp(ksp));
   PetscCall(PCFactorGetMatrix(pc, &F));
