@@ -163,12 +163,7 @@ def main():
     f_fb_flex, f_fb_exu = np.sqrt(lam_fb) / (2 * np.pi), np.sqrt(lam_ex) / (2 * np.pi)
     P = fem.modeBasis["matrix"]
     n = xyz.shape[0]
-    R = np.zeros((3 * n, 6))
-    for j in range(3):
-        R[j::3, j] = 1
-        w = np.zeros(3)
-        w[j] = 1
-        R[:, 3 + j] = np.cross(w, xyz).ravel()
+    R = f2e.rigid_motions(xyz)
     Psi = np.hstack([R, P])
     Kr, Mr = Psi.T @ (K @ Psi), Psi.T @ (M @ Psi)
     Kr, Mr = (Kr + Kr.T) / 2, (Mr + Mr.T) / 2

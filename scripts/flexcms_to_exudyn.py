@@ -166,6 +166,19 @@ def _restrict(k, v, sel):
     return v
 
 
+def rigid_motions(xyz):
+    """The 6 geometric rigid motions (x, y, z translations, rotations about the axes through the
+    origin) of nodes xyz (n x 3) as a 3n x 6 matrix, rows 3*node+component (the body's layout)."""
+    n = xyz.shape[0]
+    R = np.zeros((3 * n, 6))
+    for j in range(3):
+        R[j::3, j] = 1
+        w = np.zeros(3)
+        w[j] = 1
+        R[:, 3 + j] = np.cross(w, xyz).ravel()
+    return R
+
+
 def spider_nodes(body, group):
     """Indices (in body order) of the mesh nodes that the RBE2 spider of `group` ties."""
     if group not in body.spider_groups:

@@ -143,13 +143,7 @@ def main():
         lam_ex = np.sort(fem.eigenValues)
         c.less("fixed-boundary eigenvalues, flexcms vs Exudyn eigsh", np.abs(lam_fb - lam_ex).max() / lam_ex.max(), 1e-8,
                "same K_ii, M_ii: the face `pin` fixed")
-        n = X.shape[0]
-        R = np.zeros((3 * n, 6))
-        for j in range(3):
-            R[j::3, j] = 1
-            w = np.zeros(3)
-            w[j] = 1
-            R[:, 3 + j] = np.cross(w, X).ravel()
+        R = f2e.rigid_motions(X)
         Bf = np.hstack([R, body.modes])
         res = Pe - Bf @ np.linalg.solve(Bf.T @ (M @ Bf), Bf.T @ (M @ Pe))
         c.less("Exudyn's HCB modes outside span([rigid, flexcms modes]) (M-norm)",

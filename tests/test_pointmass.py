@@ -96,21 +96,7 @@ def box_inertia(rho, dims, p, centroid):
     return Ic + m * (d @ d * np.eye(3) - np.outer(d, d)), m
 
 
-def rigid_field(axis, xyz, comp, x0):
-    """Geometric rigid motion (0..2 translation, 3..5 rotation about e_(axis-3) through x0)."""
-    t = np.zeros(len(comp))
-    r = xyz - x0
-    for cc in range(3):
-        sel = comp == cc
-        if axis < 3:
-            t[sel] = 1.0 if cc == axis else 0.0
-        else:
-            e = np.zeros(3)
-            e[axis - 3] = 1.0
-            t[sel] = np.cross(e, r[sel])[:, cc]
-    for cc in range(3, 6):
-        t[comp == cc] = 1.0 if axis >= 3 and cc - 3 == axis - 3 else 0.0
-    return t
+rigid_field = fr.rigid_field
 
 
 def test_spider_mass(c, np_):

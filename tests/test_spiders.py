@@ -23,23 +23,7 @@ def base():
     return ["-mesh", fr.mesh("bar_tet10"), *fr.material(E, NU, RHO), *SPIDERS]
 
 
-def rigid_field(axis, xyz, comp, x0):
-    """Geometric rigid motion number axis (0..2 translation e_axis, 3..5 rotation about e_axis-3
-    through x0) on DOFs with coordinates xyz and component comp (rotational components get
-    theta)."""
-    t = np.zeros(len(comp))
-    r = xyz - x0
-    for c in range(3):
-        sel = comp == c
-        if axis < 3:
-            t[sel] = 1.0 if c == axis else 0.0
-        else:
-            e = np.zeros(3)
-            e[axis - 3] = 1.0
-            t[sel] = np.cross(e, r[sel])[:, c]
-    for c in range(3, 6):
-        t[comp == c] = 1.0 if axis >= 3 and c - 3 == axis - 3 else 0.0
-    return t
+rigid_field = fr.rigid_field
 
 
 def elastic(res):
