@@ -182,6 +182,34 @@ def _axes3d_labels(ax, ext):
     ax.set_zlabel("z")
 
 
+def _finish_plane(ax, view):
+    """A planar view: axis labels, equal scales."""
+    ax.set_xlabel(view[0])
+    ax.set_ylabel(view[1])
+    ax.set_aspect("equal", adjustable="datalim")
+
+
+def _finish_3d(ax, x0, x1, view, limits):
+    """A 3D view of the undeformed x0 and deformed x1: box aspect of their extent (and the axis
+    limits, for collections that do not autoscale), labels, the viewing angles."""
+    lo = np.minimum(x0.min(axis=0), x1.min(axis=0))
+    hi = np.maximum(x0.max(axis=0), x1.max(axis=0))
+    if limits:
+        for setlim, l, h in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), lo, hi):
+            setlim(l, h if h > l else l + 1e-12)
+    ax.set_box_aspect(np.maximum(hi - lo, 0.02 * np.max(hi - lo)))
+    _axes3d_labels(ax, hi - lo)
+    if isinstance(view, tuple):
+        ax.view_init(*view)
+
+
+def _finish_panel(fig, ax, mappable, view, model, j, s):
+    """Colour bar of |u| and the panel title with the deformation scale."""
+    fig.colorbar(mappable, ax=ax, shrink=0.6, pad=0.1 if view in ("xy", "xz", "yz") else 0.16, label="|u| (mode shape)")
+    ax.set_title(f"{model.title(j)}\n(deformation x {s:.3g})", fontsize=9)
+    return ax
+
+
 def auto_scale(model, u):
     umax = float(np.max(np.linalg.norm(u[:, :3], axis=1)))
     return 0.1 * model.size / umax if umax > 0 else 1.0
@@ -218,24 +246,15 @@ def plot_solid(fig, spec, model, j, scale, view, max_points, edges):
         sc = ax.scatter(x1[:, a], x1[:, c], s=4, c=mag[idx], cmap="viridis", lw=0)
         if b.any():
             ax.scatter(x1[b, a], x1[b, c], s=6, c="k", marker="x", lw=0.5)
-        ax.set_xlabel(view[0])
-        ax.set_ylabel(view[1])
-        ax.set_aspect("equal", adjustable="datalim")
+        _finish_plane(ax, view)
     else:
         ax = fig.add_subplot(spec, projection="3d")
         ax.scatter(x0[:, 0], x0[:, 1], x0[:, 2], s=1, c="0.85", lw=0, depthshade=False)
         sc = ax.scatter(x1[:, 0], x1[:, 1], x1[:, 2], s=3, c=mag[idx], cmap="viridis", lw=0, depthshade=False)
         if b.any():
             ax.scatter(x1[b, 0], x1[b, 1], x1[b, 2], s=4, c="k", lw=0, depthshade=False)
-        lo = np.minimum(x0.min(axis=0), x1.min(axis=0))
-        hi = np.maximum(x0.max(axis=0), x1.max(axis=0))
-        ax.set_box_aspect(np.maximum(hi - lo, 0.02 * np.max(hi - lo)))
-        _axes3d_labels(ax, hi - lo)
-        if isinstance(view, tuple):
-            ax.view_init(*view)
-    fig.colorbar(sc, ax=ax, shrink=0.6, pad=0.1 if view in ("xy", "xz", "yz") else 0.16, label="|u| (mode shape)")
-    ax.set_title(f"{model.title(j)}\n(deformation x {s:.3g})", fontsize=9)
-    return ax
+        _finish_3d(ax, x0, x1, view, limits=False)
+    return _finish_panel(fig, ax, sc, view, model, j, s)
 
 
 def plot_edges(fig, spec, model, j, u, s, mag, view, edges):
@@ -257,9 +276,7 @@ def plot_edges(fig, spec, model, j, u, s, mag, view, edges):
         if b.any():
             ax.scatter(x1[b, a], x1[b, c], s=5, c="k", lw=0)
         ax.autoscale()
-        ax.set_xlabel(view[0])
-        ax.set_ylabel(view[1])
-        ax.set_aspect("equal", adjustable="datalim")
+        _finish_plane(ax, view)
     else:
         ax = fig.add_subplot(spec, projection="3d")
         ax.add_collection3d(Line3DCollection(np.stack([x0[e0], x0[e1]], axis=1), colors="0.85", linewidths=0.4))
@@ -268,17 +285,8 @@ def plot_edges(fig, spec, model, j, u, s, mag, view, edges):
         ax.add_collection3d(lc)
         if b.any():
             ax.scatter(x1[b, 0], x1[b, 1], x1[b, 2], s=3, c="k", lw=0, depthshade=False)
-        lo = np.minimum(x0.min(axis=0), x1.min(axis=0))
-        hi = np.maximum(x0.max(axis=0), x1.max(axis=0))
-        for setlim, l, h in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), lo, hi):
-            setlim(l, h if h > l else l + 1e-12)
-        ax.set_box_aspect(np.maximum(hi - lo, 0.02 * np.max(hi - lo)))
-        _axes3d_labels(ax, hi - lo)
-        if isinstance(view, tuple):
-            ax.view_init(*view)
-    fig.colorbar(lc, ax=ax, shrink=0.6, pad=0.1 if view in ("xy", "xz", "yz") else 0.16, label="|u| (mode shape)")
-    ax.set_title(f"{model.title(j)}\n(deformation x {s:.3g})", fontsize=9)
-    return ax
+        _finish_3d(ax, x0, x1, view, limits=True)
+    return _finish_panel(fig, ax, lc, view, model, j, s)
 
 
 def plot_line(fig, spec, model, j, scale, view):
