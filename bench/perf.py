@@ -18,7 +18,8 @@ For every variant and rank count, --repeats runs; per run:
 Times are medians over the repeats; the ratio is the median of the per-run ratios. The 2-rank
 parallel efficiency T1 / (2 T2) is reported per stage when both rank counts ran.
 
-Variants: default (what a user gets), slepc (-fixed_eigensolver slepc: the previous eigensolver),
+Variants: default (what a user gets), basis80 (-fixed_block_ncv 80: the earlier default basis of
+the block eigensolver; not run by default, --variants default,basis80), slepc (-fixed_eigensolver slepc: the previous eigensolver),
 baseline (the pipeline before issue #7: SLEPc eigensolver, PETSc MatSetValues assembly,
 input node order). --large adds the 10^6-DOF variant (gmsh -setnumber h 0.0047), one run per rank count.
 
@@ -39,6 +40,7 @@ ROOT = methods.ROOT
 CB = ["-cms_method", "cb", "-cms_nmodes", "20", "-cms_orthonormalize", "true"] + methods.SPIDERS + methods.INTERFACE
 VARIANTS = {
     "default": [],
+    "basis80": ["-fixed_block_ncv", "80"],  # the block eigensolver's earlier default basis (2 nev + 5 b)
     "slepc": ["-fixed_eigensolver", "slepc"],
     "baseline": ["-fixed_eigensolver", "slepc", "-cms_assembly", "petsc", "-cms_node_order", "input"],
 }
