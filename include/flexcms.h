@@ -223,9 +223,11 @@ PetscErrorCode CmsDofMapCheckGroups(CmsModel model);
    Shared factorization: the one MUMPS Cholesky factorization of an SPD matrix, used for
    static solves (blocks of right-hand sides) and as the shift-invert operator of SLEPc.
    --------------------------------------------------------------------------------------- */
+typedef struct _n_CmsMumps *CmsMumps;
 typedef struct {
-  KSP            ksp;
+  KSP            ksp; /* PREONLY: PETSc's MUMPS Cholesky, or a shell around mumps */
   Mat            A;
+  CmsMumps       mumps; /* MUMPS called directly (-cms_mumps_interface direct), or NULL */
   PetscLogDouble factor_time; /* seconds of the numeric factorization */
   PetscInt       nfactor;     /* numeric factorizations done (must stay 1) */
   PetscInt       nlag;        /* RBE3 multiplier equations in A (0: A is SPD) */
@@ -235,6 +237,16 @@ typedef struct {
    on its constraints (symmetric-indefinite factorization, inertia checked). */
 PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTimer *timer, CmsFactor *f);
 PetscErrorCode CmsOrderingRegister(void);
+PetscErrorCode CmsMetisNDOrder(MPI_Comm comm, const char prefix[], PetscInt n, const PetscInt ia[], const PetscInt ja[], PetscInt perm[]);
+PetscErrorCode CmsMetisNDOptionsUsed(MPI_Comm comm, const char prefix[]);
+/* MUMPS called directly (src/solvers/mumps.c): one analysis and factorization of A (SYM = 1
+   if spd, else 2), block solves with distributed right-hand sides and solution. */
+PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMumps *mumps);
+PetscErrorCode CmsMumpsSolveArrays(CmsMumps mumps, PetscInt nrhs, const PetscScalar b[], PetscInt ldb, PetscScalar x[], PetscInt ldx);
+PetscErrorCode CmsMumpsMatSolve(CmsMumps mumps, Mat B, Mat X);
+PetscErrorCode CmsMumpsGetInertia(CmsMumps mumps, PetscInt *nneg, PetscInt *nzero);
+PetscErrorCode CmsMumpsGetStats(CmsMumps mumps, PetscInt64 *factor_entries, PetscReal *flops, PetscInt *ordering);
+PetscErrorCode CmsMumpsDestroy(CmsMumps *mumps);
 /* X = A^{-1} B for dense B, X (same layout), in blocks of at most block_size columns. */
 PetscErrorCode CmsFactorMatSolve(CmsFactor *f, Mat B, Mat X, PetscInt block_size, const char what[]);
 PetscErrorCode CmsFactorDestroy(CmsFactor *f);

@@ -90,13 +90,16 @@ PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev,
   PetscCall(EPSMonitorSet(eps, EigenMonitor, &mon, NULL));
   PetscCall(EPSSetFromOptions(eps));
 
-  PetscCall(KSPGetPC(f->ksp, &pc));
-  PetscCall(PCFactorGetMatrix(pc, &F));
-  PetscCall(PetscObjectStateGet((PetscObject)F, &s0));
+  /* PETSc's MUMPS factor must stay the one computed (the direct interface never refactors) */
+  if (!f->mumps) {
+    PetscCall(KSPGetPC(f->ksp, &pc));
+    PetscCall(PCFactorGetMatrix(pc, &F));
+    PetscCall(PetscObjectStateGet((PetscObject)F, &s0));
+  }
   PetscCall(EPSSolve(eps));
-  PetscCall(KSPGetPC(f->ksp, &pc));
-  {
+  if (!f->mumps) {
     Mat F1;
+    PetscCall(KSPGetPC(f->ksp, &pc));
     PetscCall(PCFactorGetMatrix(pc, &F1));
     PetscCall(PetscObjectStateGet((PetscObject)F1, &s1));
     if (F1 != F || s1 != s0) f->nfactor++;

@@ -1,5 +1,7 @@
-/* The shared factorization: one MUMPS Cholesky factorization of an SPD matrix serves every
-   static solve (constraint modes) and the shift-invert operator of the eigensolver. */
+/* The shared factorization: one MUMPS factorization (Cholesky of an SPD matrix, LDL^T of an
+   RBE3 saddle point) serves every static solve (constraint modes) and the shift-invert operator
+   of the eigensolver. MUMPS is called directly by default (mumps.c), through PETSc's
+   MATSOLVERMUMPS with -cms_mumps_interface petsc. */
 #include "flexcms.h"
 #include <petscblaslapack.h>
 
@@ -26,14 +28,87 @@ static PetscErrorCode MumpsInertiaDefaults(const char prefix[])
   PetscFunctionReturn(0);
 }
 
+static PetscErrorCode ShellApply(PC pc, Vec b, Vec x)
+{
+  CmsMumps           mu;
+  const PetscScalar *pb;
+  PetscScalar       *px;
+  PetscInt           n;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &mu));
+  PetscCall(VecGetLocalSize(b, &n));
+  PetscCall(VecGetArrayRead(b, &pb));
+  PetscCall(VecGetArrayWrite(x, &px));
+  PetscCall(CmsMumpsSolveArrays(mu, 1, pb, n, px, n));
+  PetscCall(VecRestoreArrayWrite(x, &px));
+  PetscCall(VecRestoreArrayRead(b, &pb));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode ShellMatApply(PC pc, Mat B, Mat X)
+{
+  CmsMumps mu;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &mu));
+  PetscCall(CmsMumpsMatSolve(mu, B, X));
+  PetscFunctionReturn(0);
+}
+
+/* The factorization through PETSc's MATSOLVERMUMPS (-cms_mumps_interface petsc). */
+static PetscErrorCode FactorPetsc(CmsFactor *f, const char prefix[])
+{
+  PC pc;
+
+  PetscFunctionBeginUser;
+  PetscCall(KSPGetPC(f->ksp, &pc));
+  PetscCall(PCSetType(pc, PCCHOLESKY));
+  PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
+  PetscCall(KSPSetErrorIfNotConverged(f->ksp, PETSC_TRUE));
+  /* default ordering: PORD (ICNTL(7) = 4), the least fill and fastest factorization among the
+     orderings of Debian's MUMPS on the benchmark part (bench/README.md); an option overrides it */
+  PetscCall(MumpsDefault(prefix, "icntl_7", "4"));
+  PetscCall(KSPSetFromOptions(f->ksp));
+  PetscCall(KSPSetUp(f->ksp));
+  {
+    Mat            F;
+    MatFactorError err;
+    PetscCall(PCFactorGetMatrix(pc, &F));
+    PetscCall(MatFactorGetError(F, &err));
+    PetscCheck(err == MAT_FACTOR_NOERROR, PetscObjectComm((PetscObject)f->A), PETSC_ERR_MAT_CH_ZRPVT, "factorization of %s failed (MatFactorError %d): the model is singular or not positive definite (free or under-supported part, or a mechanism)", prefix, (int)err);
+  }
+  PetscFunctionReturn(0);
+}
+
+/* MUMPS called directly (the default): METIS nested dissection on every rank count, block
+   solves without per-call set-up; the KSP is a shell around it for SLEPc and KSPMatSolve. */
+static PetscErrorCode FactorDirect(CmsFactor *f, const char prefix[])
+{
+  PC pc;
+
+  PetscFunctionBeginUser;
+  PetscCall(CmsMumpsCreate(f->A, prefix, f->nlag ? PETSC_FALSE : PETSC_TRUE, &f->mumps));
+  PetscCall(KSPGetPC(f->ksp, &pc));
+  PetscCall(PCSetType(pc, PCSHELL));
+  PetscCall(PCShellSetContext(pc, f->mumps));
+  PetscCall(PCShellSetApply(pc, ShellApply));
+  PetscCall(PCShellSetMatApply(pc, ShellMatApply));
+  PetscCall(PCShellSetName(pc, "MUMPS (flexcms' direct interface)"));
+  PetscCall(KSPSetUp(f->ksp));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTimer *timer, CmsFactor *f)
 {
-  PC             pc;
-  PetscLogDouble t0, t1;
+  static const char *const ifaces[] = {"direct", "petsc", "CmsMumpsInterface", "CMS_MUMPS_", NULL};
+  PetscInt                 iface    = 0;
+  PetscLogDouble           t0, t1;
 
   PetscFunctionBeginUser;
   PetscCall(CmsOrderingRegister());
   PetscCall(PetscMemzero(f, sizeof(*f)));
+  PetscCall(PetscOptionsGetEList(NULL, NULL, "-cms_mumps_interface", ifaces, 2, &iface, NULL));
   PetscCall(CmsStagePush(timer, CMS_STAGE_FACTOR));
   f->A    = A;
   f->nlag = nlag;
@@ -48,28 +123,24 @@ PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTim
   PetscCall(KSPSetOptionsPrefix(f->ksp, prefix));
   PetscCall(KSPSetOperators(f->ksp, A, A));
   PetscCall(KSPSetType(f->ksp, KSPPREONLY));
-  PetscCall(KSPGetPC(f->ksp, &pc));
-  PetscCall(PCSetType(pc, PCCHOLESKY));
-  PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
-  PetscCall(KSPSetErrorIfNotConverged(f->ksp, PETSC_TRUE));
-  /* default ordering: PORD (ICNTL(7) = 4), the least fill and fastest factorization among the
-     orderings of Debian's MUMPS on the benchmark part (bench/README.md); an option overrides it */
-  PetscCall(MumpsDefault(prefix, "icntl_7", "4"));
-  PetscCall(KSPSetFromOptions(f->ksp));
   PetscCall(PetscTime(&t0));
-  PetscCall(KSPSetUp(f->ksp));
+  if (iface == 0) PetscCall(FactorDirect(f, prefix));
+  else PetscCall(FactorPetsc(f, prefix));
   PetscCall(PetscTime(&t1));
-  {
-    Mat            F;
-    MatFactorError err;
-    PetscCall(PCFactorGetMatrix(pc, &F));
-    PetscCall(MatFactorGetError(F, &err));
-    PetscCheck(err == MAT_FACTOR_NOERROR, PetscObjectComm((PetscObject)A), PETSC_ERR_MAT_CH_ZRPVT, "factorization of %s failed (MatFactorError %d): the model is singular or not positive definite (free or under-supported part, or a mechanism)", prefix, (int)err);
-    if (nlag) {
-      PetscInt nneg, nzero, npos;
+  if (nlag) {
+    PetscInt nneg, nzero;
+
+    if (f->mumps) PetscCall(CmsMumpsGetInertia(f->mumps, &nneg, &nzero));
+    else {
+      PC       pc;
+      Mat      F;
+      PetscInt npos;
+
+      PetscCall(KSPGetPC(f->ksp, &pc));
+      PetscCall(PCFactorGetMatrix(pc, &F));
       PetscCall(MatGetInertia(F, &nneg, &nzero, &npos));
-      PetscCheck(nzero == 0 && nneg == nlag, PetscObjectComm((PetscObject)A), PETSC_ERR_MAT_CH_ZRPVT, "factorization of %s: the model is singular or not positive definite on its RBE3 constraints (%" PetscInt_FMT " negative and %" PetscInt_FMT " zero pivots, expected %" PetscInt_FMT " and 0): a free or under-supported part, a mechanism, or dependent RBE3 constraints", prefix, nneg, nzero, nlag);
     }
+    PetscCheck(nzero == 0 && nneg == nlag, PetscObjectComm((PetscObject)A), PETSC_ERR_MAT_CH_ZRPVT, "factorization of %s: the model is singular or not positive definite on its RBE3 constraints (%" PetscInt_FMT " negative and %" PetscInt_FMT " zero pivots, expected %" PetscInt_FMT " and 0): a free or under-supported part, a mechanism, or dependent RBE3 constraints", prefix, nneg, nzero, nlag);
   }
   f->factor_time = t1 - t0;
   f->nfactor     = 1;
@@ -103,6 +174,7 @@ PetscErrorCode CmsFactorDestroy(CmsFactor *f)
 {
   PetscFunctionBeginUser;
   PetscCall(KSPDestroy(&f->ksp));
+  PetscCall(CmsMumpsDestroy(&f->mumps));
   PetscCall(MatDestroy(&f->A));
   PetscFunctionReturn(0);
 }

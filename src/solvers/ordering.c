@@ -67,31 +67,20 @@ static PetscErrorCode FindRowGroups(PetscInt n, const PetscInt ia[], const Petsc
   PetscFunctionReturn(0);
 }
 
-/* MatOrderingFn: row = col = the nested-dissection permutation (row k of the permuted matrix
-   is row perm[k] of mat, PETSc's convention, as MatGetOrdering_ND). */
-static PetscErrorCode MatGetOrdering_CmsMetisND(Mat mat, MatOrderingType type, IS *irow, IS *icol)
+/* The METIS options -<prefix>mat_ordering_metisnd_* (METIS defaults otherwise). */
+static PetscErrorCode MetisOptions(MPI_Comm comm, const char prefix[], idx_t options[], PetscBool *compress)
 {
-  MPI_Comm        comm = PetscObjectComm((PetscObject)mat);
-  Mat             B    = NULL, G;
-  const PetscInt *ia, *ja;
-  PetscInt        n, ng, *gstart = NULL, *row2g, *mark, *perm, nedges = 0, k = 0;
-  idx_t           nvtx, options[METIS_NOPTIONS], *xadj, *adjncy, *vwgt, *gperm, *giperm;
-  PetscBool       done, compress = PETSC_TRUE;
-  PetscInt        nseps, niter, seed;
-  const char     *prefix;
-  PetscMPIInt     size;
+  PetscInt nseps, niter, seed;
 
   PetscFunctionBeginUser;
-  (void)type;
-  PetscCall(PetscLogEventBegin(CMS_EVENT_ORDERING, mat, 0, 0, 0));
   METIS_SetDefaultOptions(options);
   options[METIS_OPTION_NUMBERING] = 0;
   nseps                           = (PetscInt)options[METIS_OPTION_NSEPS];
   niter                           = (PetscInt)options[METIS_OPTION_NITER];
   seed                            = (PetscInt)options[METIS_OPTION_SEED];
-  PetscCall(PetscObjectGetOptionsPrefix((PetscObject)mat, &prefix));
+  *compress                       = PETSC_TRUE;
   PetscOptionsBegin(comm, prefix, "METIS nested-dissection ordering", "Mat");
-  PetscCall(PetscOptionsBool("-mat_ordering_metisnd_compress", "Order the graph of nodes (rows with identical patterns merged) instead of the DOF graph", NULL, compress, &compress, NULL));
+  PetscCall(PetscOptionsBool("-mat_ordering_metisnd_compress", "Order the graph of nodes (rows with identical patterns merged) instead of the DOF graph", NULL, *compress, compress, NULL));
   PetscCall(PetscOptionsInt("-mat_ordering_metisnd_nseps", "METIS: separators tried at each bisection", NULL, nseps, &nseps, NULL));
   PetscCall(PetscOptionsInt("-mat_ordering_metisnd_niter", "METIS: refinement iterations", NULL, niter, &niter, NULL));
   PetscCall(PetscOptionsInt("-mat_ordering_metisnd_seed", "METIS: random seed (-1: METIS default), fixed so that the ordering is reproducible", NULL, seed, &seed, NULL));
@@ -99,17 +88,32 @@ static PetscErrorCode MatGetOrdering_CmsMetisND(Mat mat, MatOrderingType type, I
   options[METIS_OPTION_NSEPS] = (idx_t)nseps;
   options[METIS_OPTION_NITER] = (idx_t)niter;
   options[METIS_OPTION_SEED]  = (idx_t)seed;
+  PetscFunctionReturn(0);
+}
 
-  PetscCallMPI(MPI_Comm_size(comm, &size));
-  PetscCheck(size == 1, comm, PETSC_ERR_SUP, "ordering %s orders a sequential matrix; on %d ranks the factorization orders the matrix itself (e.g. -factor_mat_mumps_icntl_7)", CMS_MATORDERING_METISND, (int)size);
-  PetscCall(MatGetRowIJ(mat, 0, PETSC_TRUE, PETSC_FALSE, &n, &ia, &ja, &done));
-  G = mat;
-  if (!done) {
-    PetscCall(MatConvert(mat, MATSEQAIJ, MAT_INITIAL_MATRIX, &B));
-    PetscCall(MatGetRowIJ(B, 0, PETSC_TRUE, PETSC_FALSE, &n, &ia, &ja, &done));
-    PetscCheck(done, comm, PETSC_ERR_SUP, "ordering %s: cannot get the row structure of the matrix", CMS_MATORDERING_METISND);
-    G = B;
-  }
+/* Read the ordering options on a rank that does not order (they are used there too). */
+PetscErrorCode CmsMetisNDOptionsUsed(MPI_Comm comm, const char prefix[])
+{
+  idx_t     options[METIS_NOPTIONS];
+  PetscBool compress;
+
+  PetscFunctionBeginUser;
+  PetscCall(MetisOptions(comm, prefix, options, &compress));
+  PetscFunctionReturn(0);
+}
+
+/* METIS nested dissection of the symmetric pattern ia/ja (n rows, with or without the
+   diagonal): perm[k] = the row at position k. Options under prefix (-<prefix>mat_ordering_metisnd_*);
+   comm names the object in errors. */
+PetscErrorCode CmsMetisNDOrder(MPI_Comm comm, const char prefix[], PetscInt n, const PetscInt ia[], const PetscInt ja[], PetscInt perm[])
+{
+  PetscInt *gstart = NULL, *row2g, *mark, ng, nedges = 0, k = 0;
+  idx_t     nvtx, options[METIS_NOPTIONS], *xadj, *adjncy, *vwgt, *gperm, *giperm;
+  PetscBool compress;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(CMS_EVENT_ORDERING, 0, 0, 0, 0));
+  PetscCall(MetisOptions(comm, prefix, options, &compress));
   PetscCheck((PetscInt64)ia[n] <= (PetscInt64)IDX_MAX, comm, PETSC_ERR_SUP, "ordering %s: the graph exceeds METIS' 32-bit idx_t", CMS_MATORDERING_METISND);
 
   /* compressed graph: one vertex per group, weight = rows in the group, no self loops */
@@ -135,26 +139,54 @@ static PetscErrorCode MatGetOrdering_CmsMetisND(Mat mat, MatOrderingType type, I
     xadj[g + 1] = (idx_t)nedges;
     vwgt[g]     = (idx_t)(gstart[g + 1] - gstart[g]);
   }
-  PetscCall(MatRestoreRowIJ(G, 0, PETSC_TRUE, PETSC_FALSE, NULL, &ia, &ja, &done));
-  PetscCall(MatDestroy(&B));
-  PetscCall(PetscInfo(mat, "METIS ND on %" PetscInt_FMT " vertices (%" PetscInt_FMT " rows, %.2f rows per vertex), %" PetscInt_FMT " edges\n", ng, n, ng ? (double)n / ng : 0.0, nedges / 2));
+  PetscCall(PetscInfo(NULL, "METIS ND on %" PetscInt_FMT " vertices (%" PetscInt_FMT " rows, %.2f rows per vertex), %" PetscInt_FMT " edges\n", ng, n, ng ? (double)n / ng : 0.0, nedges / 2));
 
   nvtx = (idx_t)ng;
   if (ng > 0) PetscCall(MetisCheck(comm, METIS_NodeND(&nvtx, xadj, adjncy, vwgt, options, gperm, giperm)));
 
   /* expand: the rows of group gperm[0] first, then those of gperm[1], ... */
-  PetscCall(PetscMalloc1(n, &perm));
   for (PetscInt j = 0; j < ng; j++)
     for (PetscInt r = gstart[gperm[j]]; r < gstart[gperm[j] + 1]; r++) perm[k++] = r;
   PetscCheck(k == n, comm, PETSC_ERR_PLIB, "ordering %s: expanded %" PetscInt_FMT " of %" PetscInt_FMT " rows", CMS_MATORDERING_METISND, k, n);
   PetscCall(PetscFree5(xadj, adjncy, vwgt, gperm, giperm));
   PetscCall(PetscFree2(row2g, mark));
   PetscCall(PetscFree(gstart));
+  PetscCall(PetscLogEventEnd(CMS_EVENT_ORDERING, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
 
+/* MatOrderingFn: row = col = the nested-dissection permutation (row k of the permuted matrix
+   is row perm[k] of mat, PETSc's convention, as MatGetOrdering_ND). */
+static PetscErrorCode MatGetOrdering_CmsMetisND(Mat mat, MatOrderingType type, IS *irow, IS *icol)
+{
+  MPI_Comm        comm = PetscObjectComm((PetscObject)mat);
+  Mat             B    = NULL, G;
+  const PetscInt *ia, *ja;
+  PetscInt        n, *perm;
+  PetscBool       done;
+  const char     *prefix;
+  PetscMPIInt     size;
+
+  PetscFunctionBeginUser;
+  (void)type;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCheck(size == 1, comm, PETSC_ERR_SUP, "ordering %s orders a sequential matrix; on %d ranks the factorization orders the matrix itself (e.g. -factor_mat_mumps_icntl_7)", CMS_MATORDERING_METISND, (int)size);
+  PetscCall(PetscObjectGetOptionsPrefix((PetscObject)mat, &prefix));
+  PetscCall(MatGetRowIJ(mat, 0, PETSC_TRUE, PETSC_FALSE, &n, &ia, &ja, &done));
+  G = mat;
+  if (!done) {
+    PetscCall(MatConvert(mat, MATSEQAIJ, MAT_INITIAL_MATRIX, &B));
+    PetscCall(MatGetRowIJ(B, 0, PETSC_TRUE, PETSC_FALSE, &n, &ia, &ja, &done));
+    PetscCheck(done, comm, PETSC_ERR_SUP, "ordering %s: cannot get the row structure of the matrix", CMS_MATORDERING_METISND);
+    G = B;
+  }
+  PetscCall(PetscMalloc1(n, &perm));
+  PetscCall(CmsMetisNDOrder(comm, prefix, n, ia, ja, perm));
+  PetscCall(MatRestoreRowIJ(G, 0, PETSC_TRUE, PETSC_FALSE, NULL, &ia, &ja, &done));
+  PetscCall(MatDestroy(&B));
   PetscCall(ISCreateGeneral(PETSC_COMM_SELF, n, perm, PETSC_OWN_POINTER, irow));
   PetscCall(ISSetPermutation(*irow));
   PetscCall(ISDuplicate(*irow, icol));
-  PetscCall(PetscLogEventEnd(CMS_EVENT_ORDERING, mat, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 

@@ -1,0 +1,424 @@
+/* MUMPS called directly (dmumps_c), the default factorization interface (-cms_mumps_interface
+   direct; "petsc" goes through PETSc's MATSOLVERMUMPS instead).
+
+   Two things PETSc 3.18's interface cannot do, and the reason this one exists:
+   - a block solve without per-call set-up: the right-hand sides stay distributed as PETSc has
+     them (ICNTL(20) = 10), the solution stays where MUMPS computes it (ICNTL(21) = 1) and one
+     PetscSF, built at the first solve and kept, moves it to PETSc's rows (PETSc builds its
+     scatters again in every MatMatSolve: about 50 ms of a 240 ms block solve on the benchmark);
+   - a fill-reducing ordering of our own on 2+ ranks (-<prefix>mat_mumps_icntl_7 1): the pattern
+     of the upper triangle is gathered on rank 0, METIS nested dissection orders its node graph
+     (ordering.c) and MUMPS gets it as PERM_IN; PETSc hands MUMPS an ordering only for a
+     sequential LU. The default stays MUMPS' PORD (ICNTL(7) = 4), which gives less fill here.
+
+   The matrix is given as distributed triplets of its upper triangle (ICNTL(18) = 3), 1-based.
+   Every MUMPS control can still be set with -<prefix>mat_mumps_icntl_<k> / _cntl_<k>, the names
+   PETSc uses, except those this interface depends on (5, 18, 20, 21). */
+#include <dmumps_c.h>
+#include <petscsf.h>
+#include "flexcms.h"
+
+#define ICNTL(k) icntl[(k) - 1]
+#define CNTL(k)  cntl[(k) - 1]
+#define INFOG(k) infog[(k) - 1]
+#define INFO(k)  info[(k) - 1]
+
+struct _n_CmsMumps {
+  DMUMPS_STRUC_C id;
+  MPI_Comm       comm;
+  PetscInt       rstart, nloc, N;
+  MUMPS_INT     *irn, *jcn, *irhs, *isol, *isol_sf; /* isol_sf: the isol_loc the SF was built for */
+  PetscScalar   *a, *rhs, *sol;
+  PetscInt       nrhs_alloc;
+  PetscSF        sf; /* leaves: MUMPS' solution rows on this rank; roots: PETSc's rows */
+  PetscLayout    map;
+  PetscBool      initialized;
+};
+
+static PetscLogEvent CMS_EVENT_MUMPS_ORDER = 0, CMS_EVENT_MUMPS_ANALYSIS = 0, CMS_EVENT_MUMPS_FACTOR = 0, CMS_EVENT_MUMPS_SOLVE = 0;
+
+static PetscErrorCode MumpsRegisterEvents(void)
+{
+  PetscFunctionBeginUser;
+  if (CMS_EVENT_MUMPS_SOLVE) PetscFunctionReturn(0);
+  PetscCall(PetscLogEventRegister("CmsMumpsOrder", MAT_CLASSID, &CMS_EVENT_MUMPS_ORDER));
+  PetscCall(PetscLogEventRegister("CmsMumpsAnalyse", MAT_CLASSID, &CMS_EVENT_MUMPS_ANALYSIS));
+  PetscCall(PetscLogEventRegister("CmsMumpsFactor", MAT_CLASSID, &CMS_EVENT_MUMPS_FACTOR));
+  PetscCall(PetscLogEventRegister("CmsMumpsSolve", MAT_CLASSID, &CMS_EVENT_MUMPS_SOLVE));
+  PetscFunctionReturn(0);
+}
+
+/* One MUMPS call; INFOG(1) < 0 is an error named by phase, with the usual causes. */
+static PetscErrorCode MumpsRun(CmsMumps mu, MUMPS_INT job, const char what[])
+{
+  int e1, e2;
+
+  PetscFunctionBeginUser;
+  mu->id.job = job;
+  dmumps_c(&mu->id);
+  e1 = (int)mu->id.INFOG(1);
+  e2 = (int)mu->id.INFOG(2);
+  if (e1 >= 0) PetscFunctionReturn(0);
+  PetscCheck(e1 != -10, mu->comm, PETSC_ERR_MAT_CH_ZRPVT, "%s: MUMPS found the matrix numerically singular (INFOG(1) = -10, %d pivots eliminated): the model is singular or not positive definite (free or under-supported part, or a mechanism)", what, e2);
+  PetscCheck(e1 != -9 && e1 != -8 && e1 != -14 && e1 != -15 && e1 != -17 && e1 != -20, mu->comm, PETSC_ERR_MEM, "%s: MUMPS workspace too small (INFOG(1) = %d, INFOG(2) = %d): raise -<prefix>mat_mumps_icntl_14 (memory relaxation, percent)", what, e1, e2);
+  PetscCheck(e1 != -13, mu->comm, PETSC_ERR_MEM, "%s: MUMPS could not allocate %d %s (INFOG(1) = -13): out of memory", what, e2 < 0 ? -e2 : e2, e2 < 0 ? "million entries" : "entries");
+  SETERRQ(mu->comm, PETSC_ERR_LIB, "%s: MUMPS failed with INFOG(1) = %d, INFOG(2) = %d (see the MUMPS users' guide, section 8)", what, e1, e2);
+}
+
+/* User controls under the names PETSc's interface reads; the ones this interface sets itself
+   are refused. */
+static PetscErrorCode MumpsOptions(CmsMumps mu, const char prefix[])
+{
+  static const int fixed[] = {5, 18, 20, 21};
+
+  PetscFunctionBeginUser;
+  for (int k = 1; k <= 60; k++) {
+    char      name[64];
+    PetscInt  v;
+    PetscBool set;
+
+    PetscCall(PetscSNPrintf(name, sizeof(name), "-%smat_mumps_icntl_%d", prefix ? prefix : "", k));
+    PetscCall(PetscOptionsGetInt(NULL, NULL, name, &v, &set));
+    if (!set) continue;
+    for (size_t j = 0; j < sizeof(fixed) / sizeof(fixed[0]); j++) PetscCheck(k != fixed[j], mu->comm, PETSC_ERR_USER_INPUT, "%s: ICNTL(%d) is set by flexcms' MUMPS interface (use -cms_mumps_interface petsc to control it)", name, k);
+    mu->id.ICNTL(k) = (MUMPS_INT)v;
+  }
+  for (int k = 1; k <= 15; k++) {
+    char      name[64];
+    PetscReal v;
+    PetscBool set;
+
+    PetscCall(PetscSNPrintf(name, sizeof(name), "-%smat_mumps_cntl_%d", prefix ? prefix : "", k));
+    PetscCall(PetscOptionsGetReal(NULL, NULL, name, &v, &set));
+    if (set) mu->id.CNTL(k) = v;
+  }
+  PetscFunctionReturn(0);
+}
+
+/* The local rows' upper triangle (global column >= global row) as 1-based triplets. */
+static PetscErrorCode UpperTriplets(CmsMumps mu, Mat A)
+{
+  Mat                Ad, Ao = NULL, B = NULL;
+  const PetscInt    *garray = NULL, *ia, *ja, *ib = NULL, *jb = NULL;
+  const PetscScalar *va, *vb = NULL;
+  PetscInt           n, cstart, nnz = 0;
+  PetscBool          isseq, ismpi, done;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectTypeCompare((PetscObject)A, MATSEQAIJ, &isseq));
+  PetscCall(PetscObjectTypeCompare((PetscObject)A, MATMPIAIJ, &ismpi));
+  if (!isseq && !ismpi) {
+    PetscCall(MatConvert(A, MATAIJ, MAT_INITIAL_MATRIX, &B));
+    A = B;
+    PetscCall(PetscObjectTypeCompare((PetscObject)A, MATSEQAIJ, &isseq));
+  }
+  if (isseq) Ad = A;
+  else PetscCall(MatMPIAIJGetSeqAIJ(A, &Ad, &Ao, &garray));
+  PetscCall(MatGetOwnershipRangeColumn(A, &cstart, NULL));
+  PetscCall(MatGetRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
+  PetscCheck(done, mu->comm, PETSC_ERR_SUP, "cannot get the rows of the matrix to factor");
+  PetscCall(MatSeqAIJGetArrayRead(Ad, &va));
+  if (Ao) {
+    PetscCall(MatGetRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &n, &ib, &jb, &done));
+    PetscCheck(done, mu->comm, PETSC_ERR_SUP, "cannot get the rows of the matrix to factor");
+    PetscCall(MatSeqAIJGetArrayRead(Ao, &vb));
+  }
+  for (PetscInt i = 0; i < n; i++) {
+    for (PetscInt q = ia[i]; q < ia[i + 1]; q++) nnz += (cstart + ja[q] >= mu->rstart + i);
+    if (Ao)
+      for (PetscInt q = ib[i]; q < ib[i + 1]; q++) nnz += (garray[jb[q]] >= mu->rstart + i);
+  }
+  PetscCall(PetscMalloc3(nnz, &mu->irn, nnz, &mu->jcn, nnz, &mu->a));
+  nnz = 0;
+  for (PetscInt i = 0; i < n; i++) {
+    PetscInt row = mu->rstart + i;
+
+    for (PetscInt q = ia[i]; q < ia[i + 1]; q++) {
+      if (cstart + ja[q] < row) continue;
+      mu->irn[nnz] = (MUMPS_INT)(row + 1);
+      mu->jcn[nnz] = (MUMPS_INT)(cstart + ja[q] + 1);
+      mu->a[nnz++] = va[q];
+    }
+    if (Ao)
+      for (PetscInt q = ib[i]; q < ib[i + 1]; q++) {
+        if (garray[jb[q]] < row) continue;
+        mu->irn[nnz] = (MUMPS_INT)(row + 1);
+        mu->jcn[nnz] = (MUMPS_INT)(garray[jb[q]] + 1);
+        mu->a[nnz++] = vb[q];
+      }
+  }
+  PetscCall(MatSeqAIJRestoreArrayRead(Ad, &va));
+  PetscCall(MatRestoreRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
+  if (Ao) {
+    PetscCall(MatSeqAIJRestoreArrayRead(Ao, &vb));
+    PetscCall(MatRestoreRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &n, &ib, &jb, &done));
+  }
+  PetscCall(MatDestroy(&B));
+  mu->id.nnz_loc = (MUMPS_INT8)nnz;
+  mu->id.irn_loc = mu->irn;
+  mu->id.jcn_loc = mu->jcn;
+  mu->id.a_loc   = mu->a;
+  PetscFunctionReturn(0);
+}
+
+/* PERM_IN on rank 0: METIS nested dissection of the whole pattern (gathered upper triangle,
+   symmetrized, without the diagonal). */
+static PetscErrorCode MetisPermutation(CmsMumps mu, const char prefix[])
+{
+  PetscMPIInt rank, size, cnt;
+  PetscMPIInt *counts = NULL, *displs = NULL;
+  MUMPS_INT   *gi = NULL, *gj = NULL;
+  PetscInt     N = mu->N;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(CMS_EVENT_MUMPS_ORDER, 0, 0, 0, 0));
+  PetscCallMPI(MPI_Comm_rank(mu->comm, &rank));
+  PetscCallMPI(MPI_Comm_size(mu->comm, &size));
+  PetscCall(PetscMPIIntCast((PetscInt)mu->id.nnz_loc, &cnt));
+  if (rank == 0) PetscCall(PetscMalloc2(size, &counts, size + 1, &displs));
+  PetscCallMPI(MPI_Gather(&cnt, 1, MPI_INT, counts, 1, MPI_INT, 0, mu->comm));
+  if (rank == 0) {
+    PetscInt64 tot = 0;
+
+    displs[0] = 0;
+    for (PetscMPIInt r = 0; r < size; r++) tot += counts[r];
+    PetscCheck(tot <= PETSC_MPI_INT_MAX, PETSC_COMM_SELF, PETSC_ERR_SUP, "the matrix pattern (%" PetscInt64_FMT " entries) is too large to gather for the METIS ordering: use -factor_mat_mumps_icntl_7 4 (PORD)", tot);
+    for (PetscMPIInt r = 0; r < size; r++) displs[r + 1] = displs[r] + counts[r];
+    PetscCall(PetscMalloc2(tot, &gi, tot, &gj));
+  }
+  PetscCallMPI(MPI_Gatherv(mu->irn, cnt, MPI_INT, gi, counts, displs, MPI_INT, 0, mu->comm));
+  PetscCallMPI(MPI_Gatherv(mu->jcn, cnt, MPI_INT, gj, counts, displs, MPI_INT, 0, mu->comm));
+  if (rank == 0) {
+    PetscInt  nz = displs[size], *ia, *ja, *pos, *perm;
+    MUMPS_INT *perm_in;
+
+    PetscCall(PetscCalloc1(N + 1, &ia));
+    for (PetscInt k = 0; k < nz; k++)
+      if (gi[k] != gj[k]) {
+        ia[gi[k]]++; /* row gi-1 (1-based) counted at ia[gi], prefix sum below */
+        ia[gj[k]]++;
+      }
+    for (PetscInt r = 0; r < N; r++) ia[r + 1] += ia[r];
+    PetscCall(PetscMalloc1(ia[N], &ja));
+    PetscCall(PetscMalloc1(N, &pos));
+    for (PetscInt r = 0; r < N; r++) pos[r] = ia[r];
+    for (PetscInt k = 0; k < nz; k++)
+      if (gi[k] != gj[k]) {
+        ja[pos[gi[k] - 1]++] = gj[k] - 1;
+        ja[pos[gj[k] - 1]++] = gi[k] - 1;
+      }
+    PetscCall(PetscFree2(gi, gj));
+    PetscCall(PetscFree(pos));
+    PetscCall(PetscMalloc1(N, &perm));
+    PetscCall(PetscMalloc1(N, &perm_in));
+    PetscCall(CmsMetisNDOrder(PETSC_COMM_SELF, prefix, N, ia, ja, perm));
+    PetscCall(PetscFree(ja));
+    for (PetscInt k = 0; k < N; k++) perm_in[perm[k]] = (MUMPS_INT)(k + 1); /* variable perm[k] is pivot k+1 */
+    PetscCall(PetscFree(perm));
+    PetscCall(PetscFree(ia));
+    mu->id.perm_in = perm_in;
+    PetscCall(PetscFree2(counts, displs));
+  } else {
+    /* the ordering options are read on rank 0 only: mark them used here too */
+    PetscCall(CmsMetisNDOptionsUsed(mu->comm, prefix));
+  }
+  PetscCall(PetscLogEventEnd(CMS_EVENT_MUMPS_ORDER, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMumps *mumps)
+{
+  CmsMumps mu;
+  PetscInt rend;
+
+  PetscFunctionBeginUser;
+  PetscCall(MumpsRegisterEvents());
+  PetscCall(PetscNew(&mu));
+  PetscCallMPI(MPI_Comm_dup(PetscObjectComm((PetscObject)A), &mu->comm));
+  PetscCall(MatGetOwnershipRange(A, &mu->rstart, &rend));
+  PetscCall(MatGetSize(A, &mu->N, NULL));
+  mu->nloc = rend - mu->rstart;
+  {
+    PetscLayout rmap;
+    PetscCall(MatGetLayouts(A, &rmap, NULL));
+    PetscCall(PetscLayoutReference(rmap, &mu->map));
+  }
+
+  mu->id.job          = -1;
+  mu->id.par          = 1;
+  mu->id.sym          = spd ? 1 : 2;
+  mu->id.comm_fortran = (MUMPS_INT)MPI_Comm_c2f(mu->comm);
+  PetscCall(MumpsRun(mu, -1, "MUMPS initialization"));
+  mu->initialized = PETSC_TRUE;
+  mu->id.ICNTL(1) = 0; /* errors are reported from INFOG, not printed */
+  mu->id.ICNTL(2) = 0;
+  mu->id.ICNTL(3) = 0;
+  mu->id.ICNTL(4) = 0;
+  /* PORD (ICNTL(7) = 4): the least fill on the benchmark part, below METIS nested dissection of
+     the node graph (ICNTL(7) = 1 here: 6% more entries, 24% more flops; bench/README.md) */
+  mu->id.ICNTL(7) = 4;
+  PetscCall(MumpsOptions(mu, prefix));
+  mu->id.ICNTL(5)  = 0; /* assembled */
+  mu->id.ICNTL(18) = 3; /* distributed triplets */
+  mu->id.ICNTL(20) = 10; /* distributed dense right-hand sides */
+  mu->id.ICNTL(21) = 1;  /* distributed solution */
+  if (mu->id.ICNTL(3) > 0 && mu->id.ICNTL(4) == 0) mu->id.ICNTL(4) = 2;
+
+  PetscCall(UpperTriplets(mu, A));
+  mu->id.n = (MUMPS_INT)mu->N;
+  PetscCheck((PetscInt)mu->id.n == mu->N, mu->comm, PETSC_ERR_SUP, "MUMPS' 32-bit indices cannot hold %" PetscInt_FMT " equations", mu->N);
+  if (mu->id.ICNTL(7) == 1) PetscCall(MetisPermutation(mu, prefix));
+
+  PetscCall(PetscLogEventBegin(CMS_EVENT_MUMPS_ANALYSIS, A, 0, 0, 0));
+  PetscCall(MumpsRun(mu, 1, "MUMPS analysis"));
+  PetscCall(PetscLogEventEnd(CMS_EVENT_MUMPS_ANALYSIS, A, 0, 0, 0));
+  PetscCall(PetscFree(mu->id.perm_in));
+  mu->id.perm_in = NULL;
+
+  PetscCall(PetscLogEventBegin(CMS_EVENT_MUMPS_FACTOR, A, 0, 0, 0));
+  PetscCall(MumpsRun(mu, 2, "MUMPS factorization"));
+  PetscCall(PetscLogEventEnd(CMS_EVENT_MUMPS_FACTOR, A, 0, 0, 0));
+  {
+    PetscInt64 entries;
+    PetscReal  flops;
+    PetscInt   ordering;
+
+    PetscCall(CmsMumpsGetStats(mu, &entries, &flops, &ordering));
+    PetscCall(PetscInfo(A, "MUMPS: ordering %" PetscInt_FMT " (1: METIS ND of flexcms), %" PetscInt64_FMT " entries in the factors, %g flops\n", ordering, entries, (double)flops));
+  }
+  /* the triplets are no longer needed (no refactorization) */
+  PetscCall(PetscFree3(mu->irn, mu->jcn, mu->a));
+  mu->id.irn_loc = mu->id.jcn_loc = NULL;
+  mu->id.a_loc                    = NULL;
+
+  {
+    PetscInt nsol = (PetscInt)mu->id.INFO(23);
+
+    PetscCall(PetscMalloc3(mu->nloc, &mu->irhs, nsol, &mu->isol, nsol, &mu->isol_sf));
+    for (PetscInt i = 0; i < mu->nloc; i++) mu->irhs[i] = (MUMPS_INT)(mu->rstart + i + 1);
+  }
+  *mumps = mu;
+  PetscFunctionReturn(0);
+}
+
+/* Entries in the factors (INFOG(29), or -INFOG(29) millions) and flops of the elimination (RINFOG(3)). */
+PetscErrorCode CmsMumpsGetStats(CmsMumps mu, PetscInt64 *factor_entries, PetscReal *flops, PetscInt *ordering)
+{
+  PetscFunctionBeginUser;
+  if (factor_entries) *factor_entries = mu->id.INFOG(29) >= 0 ? (PetscInt64)mu->id.INFOG(29) : -(PetscInt64)mu->id.INFOG(29) * 1000000;
+  if (flops) *flops = mu->id.rinfog[2];
+  if (ordering) *ordering = (PetscInt)mu->id.INFOG(7);
+  PetscFunctionReturn(0);
+}
+
+/* Number of negative and zero pivots (INFOG(12); INFOG(28) with ICNTL(24) = 1). */
+PetscErrorCode CmsMumpsGetInertia(CmsMumps mu, PetscInt *nneg, PetscInt *nzero)
+{
+  PetscFunctionBeginUser;
+  *nneg  = (PetscInt)mu->id.INFOG(12);
+  *nzero = (PetscInt)mu->id.INFOG(28);
+  PetscFunctionReturn(0);
+}
+
+/* The SF from MUMPS' solution rows (isol) to PETSc's rows; kept while isol does not change. */
+static PetscErrorCode SolutionSF(CmsMumps mu, PetscInt nsol)
+{
+  PetscSFNode    *remote;
+  const PetscInt *range;
+  PetscBool       same = PETSC_FALSE;
+
+  PetscFunctionBeginUser;
+  if (mu->sf) PetscCall(PetscMemcmp(mu->isol, mu->isol_sf, nsol * sizeof(MUMPS_INT), &same));
+  if (same) PetscFunctionReturn(0);
+  PetscCall(PetscLayoutGetRanges(mu->map, &range));
+  PetscCall(PetscSFDestroy(&mu->sf));
+  PetscCall(PetscMalloc1(nsol, &remote));
+  for (PetscInt k = 0; k < nsol; k++) {
+    PetscInt    g = (PetscInt)mu->isol[k] - 1;
+    PetscMPIInt owner;
+
+    PetscCall(PetscLayoutFindOwner(mu->map, g, &owner));
+    remote[k].rank  = owner;
+    remote[k].index = g - range[owner];
+  }
+  PetscCall(PetscSFCreate(mu->comm, &mu->sf));
+  PetscCall(PetscSFSetGraph(mu->sf, mu->nloc, nsol, NULL, PETSC_OWN_POINTER, remote, PETSC_OWN_POINTER));
+  PetscCall(PetscSFSetUp(mu->sf));
+  PetscCall(PetscArraycpy(mu->isol_sf, mu->isol, nsol));
+  PetscFunctionReturn(0);
+}
+
+/* x = A^{-1} b for nrhs columns: b (leading dimension ldb) and x (ldx) hold this rank's rows. */
+PetscErrorCode CmsMumpsSolveArrays(CmsMumps mu, PetscInt nrhs, const PetscScalar b[], PetscInt ldb, PetscScalar x[], PetscInt ldx)
+{
+  PetscInt nsol = (PetscInt)mu->id.INFO(23);
+
+  PetscFunctionBeginUser;
+  if (nrhs <= 0) PetscFunctionReturn(0);
+  PetscCall(PetscLogEventBegin(CMS_EVENT_MUMPS_SOLVE, 0, 0, 0, 0));
+  if (nrhs > mu->nrhs_alloc) {
+    PetscCall(PetscFree2(mu->rhs, mu->sol));
+    PetscCall(PetscMalloc2(mu->nloc * nrhs, &mu->rhs, nsol * nrhs, &mu->sol));
+    mu->nrhs_alloc = nrhs;
+  }
+  /* MUMPS may use the right-hand side as workspace: a packed copy */
+  for (PetscInt c = 0; c < nrhs; c++) PetscCall(PetscArraycpy(mu->rhs + c * mu->nloc, b + c * ldb, mu->nloc));
+  mu->id.nrhs      = (MUMPS_INT)nrhs;
+  mu->id.nloc_rhs  = (MUMPS_INT)mu->nloc;
+  mu->id.lrhs_loc  = (MUMPS_INT)PetscMax(mu->nloc, 1);
+  mu->id.rhs_loc   = mu->rhs;
+  mu->id.irhs_loc  = mu->irhs;
+  mu->id.lrhs      = (MUMPS_INT)mu->N;
+  mu->id.sol_loc   = mu->sol;
+  mu->id.lsol_loc  = (MUMPS_INT)PetscMax(nsol, 1);
+  mu->id.isol_loc  = mu->isol;
+  PetscCall(MumpsRun(mu, 3, "MUMPS solve"));
+  PetscCall(SolutionSF(mu, nsol));
+  for (PetscInt c = 0; c < nrhs; c++) {
+    PetscCall(PetscSFReduceBegin(mu->sf, MPIU_SCALAR, mu->sol + c * PetscMax(nsol, 1), x + c * ldx, MPI_REPLACE));
+    PetscCall(PetscSFReduceEnd(mu->sf, MPIU_SCALAR, mu->sol + c * PetscMax(nsol, 1), x + c * ldx, MPI_REPLACE));
+  }
+  PetscCall(PetscLogEventEnd(CMS_EVENT_MUMPS_SOLVE, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+/* X = A^{-1} B for dense B, X with A's row layout. */
+PetscErrorCode CmsMumpsMatSolve(CmsMumps mu, Mat B, Mat X)
+{
+  const PetscScalar *b;
+  PetscScalar       *x;
+  PetscInt           N, ldb, ldx;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetSize(B, NULL, &N));
+  PetscCall(MatDenseGetLDA(B, &ldb));
+  PetscCall(MatDenseGetLDA(X, &ldx));
+  PetscCall(MatDenseGetArrayRead(B, &b));
+  PetscCall(MatDenseGetArrayWrite(X, &x));
+  PetscCall(CmsMumpsSolveArrays(mu, N, b, ldb, x, ldx));
+  PetscCall(MatDenseRestoreArrayWrite(X, &x));
+  PetscCall(MatDenseRestoreArrayRead(B, &b));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsMumpsDestroy(CmsMumps *mumps)
+{
+  CmsMumps mu = *mumps;
+
+  PetscFunctionBeginUser;
+  if (!mu) PetscFunctionReturn(0);
+  if (mu->initialized) {
+    mu->id.job = -2;
+    dmumps_c(&mu->id);
+  }
+  PetscCall(PetscFree3(mu->irn, mu->jcn, mu->a));
+  PetscCall(PetscFree(mu->id.perm_in));
+  PetscCall(PetscFree3(mu->irhs, mu->isol, mu->isol_sf));
+  PetscCall(PetscFree2(mu->rhs, mu->sol));
+  PetscCall(PetscSFDestroy(&mu->sf));
+  PetscCall(PetscLayoutDestroy(&mu->map));
+  PetscCallMPI(MPI_Comm_free(&mu->comm));
+  PetscCall(PetscFree(mu));
+  *mumps = NULL;
+  PetscFunctionReturn(0);
+}
