@@ -54,20 +54,22 @@ static PetscErrorCode SpmmGetCtx(Mat A, Mat Ao, const PetscInt garray[], SpmmCtx
 }
 
 /* y[i][0:W] (+)= sum_k a_ik x[j_k][0:W] over the rows of one CSR block; x, y row-major with row
-   length W. The fixed row length lets the compiler keep a row of y in registers; three widths so
-   that narrow blocks do not pay for 16 columns. */
+   length W. A row of y is held in W/4 vector registers (GCC vector extensions: written out
+   because GCC leaves the plain loop scalar for W = 8); three widths so that narrow blocks do
+   not pay for 16 columns. Clones for x86-64-v3 (AVX2 + FMA), chosen at run time. */
+typedef double CmsV4 __attribute__((vector_size(32), aligned(8)));
 #define CMS_CSR_CHUNK(W) \
-  __attribute__((target_clones("avx2", "default"))) static void CsrChunk##W(PetscInt m, const PetscInt ia[], const PetscInt ja[], const PetscScalar aa[], const PetscScalar *x, PetscScalar *y, PetscBool add) \
+  __attribute__((target_clones("arch=x86-64-v3", "default"))) static void CsrChunk##W(PetscInt m, const PetscInt ia[], const PetscInt ja[], const PetscScalar aa[], const PetscScalar *x, PetscScalar *y, PetscBool add) \
   { \
     for (PetscInt i = 0; i < m; i++) { \
-      PetscScalar acc[W]; \
-      for (PetscInt c = 0; c < W; c++) acc[c] = add ? y[i * W + c] : 0; \
+      CmsV4 acc[W / 4]; \
+      for (PetscInt c = 0; c < W / 4; c++) acc[c] = add ? *(const CmsV4 *)&y[i * W + 4 * c] : (CmsV4){0, 0, 0, 0}; \
       for (PetscInt k = ia[i]; k < ia[i + 1]; k++) { \
         const PetscScalar  a  = aa[k]; \
         const PetscScalar *xr = &x[ja[k] * W]; \
-        for (PetscInt c = 0; c < W; c++) acc[c] += a * xr[c]; \
+        for (PetscInt c = 0; c < W / 4; c++) acc[c] += a * *(const CmsV4 *)&xr[4 * c]; \
       } \
-      for (PetscInt c = 0; c < W; c++) y[i * W + c] = acc[c]; \
+      for (PetscInt c = 0; c < W / 4; c++) *(CmsV4 *)&y[i * W + 4 * c] = acc[c]; \
     } \
   }
 CMS_CSR_CHUNK(4)
@@ -139,8 +141,9 @@ PetscErrorCode CmsMatMatMult(Mat A, Mat X, MatReuse scall, Mat *Y)
       PetscCall(PetscSFBcastEnd(ctx->sf, unit[W / 8], xr, xg, MPI_REPLACE));
       CsrChunk(W, m, ib, jb, ab, xg, yr, PETSC_TRUE);
     }
-    for (PetscInt c = 0; c < w; c++)
-      for (PetscInt i = 0; i < m; i++) y[i + (c0 + c) * ldy] = yr[i * W + c];
+    for (PetscInt i = 0; i < m; i++) /* row by row: yr is read once, in order (column by column
+                                         strides it by W and costs 3x the time) */
+      for (PetscInt c = 0; c < w; c++) y[i + (c0 + c) * ldy] = yr[i * W + c];
     c0 += w;
   }
   PetscCall(MatDenseRestoreArrayWrite(*Y, &y));
