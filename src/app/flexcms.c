@@ -163,6 +163,22 @@ static PetscErrorCode Run(PetscLogDouble t_start)
   PetscFunctionReturn(0);
 }
 
+/* Open MPI on one node: the shared-memory transport (pml ob1, btl self,vader) instead of the
+   default probe of UCX, which costs 0.2 s of MPI_Init here (0.33 s against 0.12 s for an empty
+   2-rank program; bench/README.md). Only when every rank runs on this node (mpirun sets
+   OMPI_COMM_WORLD_SIZE and _LOCAL_SIZE before exec; a singleton has neither) and the user chose
+   no transport (OMPI_MCA_pml, OMPI_MCA_btl, or mpirun --mca, which sets them). Multi-node jobs
+   keep Open MPI's own choice. */
+static void MpiTransportDefaults(void)
+{
+  const char *world = getenv("OMPI_COMM_WORLD_SIZE"), *local = getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
+
+  if (getenv("OMPI_MCA_pml") || getenv("OMPI_MCA_btl")) return;
+  if ((world || local) && (!world || !local || strcmp(world, local))) return;
+  setenv("OMPI_MCA_pml", "ob1", 0);
+  setenv("OMPI_MCA_btl", "self,vader", 0);
+}
+
 int main(int argc, char **argv)
 {
   PetscErrorCode ierr;
@@ -170,6 +186,7 @@ int main(int argc, char **argv)
   PetscMPIInt    size;
   int            code;
 
+  MpiTransportDefaults();
   ierr = SlepcInitialize(&argc, &argv, NULL, help);
   if (ierr) return CMS_EXIT_INTERNAL;
   (void)PetscTime(&t_start);
