@@ -253,6 +253,9 @@ PetscErrorCode CmsFactorDestroy(CmsFactor *f);
 /* Y = A X for AIJ A and dense X (MatMatMult semantics for scall), one pass over A per chunk of
    columns; other matrix types fall back to MatMatMult. */
 PetscErrorCode CmsMatMatMult(Mat A, Mat X, MatReuse scall, Mat *Y);
+/* A(is_i, is_i) as AIJ and (optionally) A(is_i, is_b) as dense, is_i and is_b complementary sets
+   of the local rows (one pass; src/solvers/submat.c). */
+PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib);
 /* Number of eigenvalues of (A, B) below lambda, from the inertia of A - lambda B. */
 PetscErrorCode CmsSturmCount(Mat A, Mat B, PetscReal lambda, PetscInt *count);
 /* Name of the BLAS library the process runs on (from /proc/self/maps). */

@@ -6,7 +6,7 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
 {
   MPI_Comm          comm = red->comm;
   IS                is_b = red->is_b, is_i;
-  Mat               Kii, Mii, Kib, B, Psi;
+  Mat               Kii, Mii, B, Psi;
   Vec               wi = NULL;
   CmsFactor         f;
   CmsEigenResult    eig;
@@ -25,9 +25,8 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
   PetscCall(ISGetSize(is_i, &ni));
   PetscCheck(ni > 0, comm, PETSC_ERR_USER_INPUT, "-cms_method cb: every free DOF is a boundary DOF, there is no interior");
   PetscCheck(nm <= ni, comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " exceeds the %" PetscInt_FMT " interior DOF", nm, ni);
-  PetscCall(MatCreateSubMatrix(red->K, is_i, is_i, MAT_INITIAL_MATRIX, &Kii));
-  PetscCall(MatCreateSubMatrix(red->M, is_i, is_i, MAT_INITIAL_MATRIX, &Mii));
-  PetscCall(MatCreateSubMatrix(red->K, is_i, is_b, MAT_INITIAL_MATRIX, &Kib));
+  PetscCall(CmsMatSplitInterior(red->K, is_i, is_b, &Kii, &B)); /* B = K_ib, dense */
+  PetscCall(CmsMatSplitInterior(red->M, is_i, is_b, &Mii, NULL));
   if (red->fmax > 0) {
     PetscCall(CmsReductionModesBelowFmax(red, Kii, Mii, 0, &nm));
     PetscCheck(nm <= ni, comm, PETSC_ERR_USER_INPUT, "-cms_fmax: %" PetscInt_FMT " fixed-boundary modes exceed the %" PetscInt_FMT " interior DOF", nm, ni);
@@ -38,7 +37,6 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
 
   /* constraint modes: K_ii Psi = -K_ib, in blocks of right-hand sides */
   PetscCall(CmsStagePush(timer, CMS_STAGE_CONSTRAINT));
-  PetscCall(MatConvert(Kib, MATDENSE, MAT_INITIAL_MATRIX, &B));
   PetscCall(MatScale(B, -1.0));
   PetscCall(MatDuplicate(B, MAT_DO_NOT_COPY_VALUES, &Psi));
   PetscCall(CmsFactorMatSolve(&f, B, Psi, red->block_size, "constraint modes"));
@@ -55,7 +53,6 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
       PetscCall(CmsFactorDestroy(&f));
       PetscCall(MatDestroy(&Kii));
       PetscCall(MatDestroy(&Mii));
-      PetscCall(MatDestroy(&Kib));
       PetscCall(ISDestroy(&is_i));
       PetscCall(CmsStagePop(timer));
     }
@@ -104,7 +101,6 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
   PetscCall(CmsFactorDestroy(&f));
   PetscCall(MatDestroy(&Kii));
   PetscCall(MatDestroy(&Mii));
-  PetscCall(MatDestroy(&Kib));
   PetscCall(ISDestroy(&is_i));
   PetscFunctionReturn(0);
 }

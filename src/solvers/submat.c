@@ -1,0 +1,148 @@
+/* The interior block A_ii and the interior-boundary columns A_ib of an AIJ matrix, in one pass
+   over its local rows. MatCreateSubMatrix is general (any row and column sets, gathers the column
+   set on every rank) and takes about 60 ms per call on the benchmark part; here the rows and
+   columns of A_ii are the same set, so one new numbering, sent to the ghost columns by one
+   PetscSF broadcast, builds both CSR blocks directly (MatCreateMPIAIJWithSplitArrays). */
+#include "flexcms.h"
+#include <petscsf.h>
+
+typedef struct {
+  PetscInt    *di, *dj, *oi, *oj;
+  PetscScalar *da, *oa;
+} SplitArrays;
+
+static PetscErrorCode SplitArraysDestroy(void *ptr)
+{
+  SplitArrays *s = (SplitArrays *)ptr;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree3(s->di, s->dj, s->da));
+  PetscCall(PetscFree3(s->oi, s->oj, s->oa));
+  PetscCall(PetscFree(s));
+  PetscFunctionReturn(0);
+}
+
+/* is_i, is_b: complementary sets of this rank's rows (global indices, sorted). *Aii: the AIJ
+   block (rows and columns is_i, numbered in order); *Bib (optional): the dense block A(is_i, is_b),
+   boundary columns in the global order of is_b. */
+PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib)
+{
+  MPI_Comm           comm = PetscObjectComm((PetscObject)A);
+  Mat                Ad, Ao;
+  const PetscInt    *garray, *ia, *ja, *ib, *jb, *ii, *bb;
+  const PetscScalar *va, *vb;
+  PetscInt           m, rstart, ni, nb, nb_glob, istart = 0, bstart = 0, nghost, nd = 0, no = 0;
+  PetscInt          *newcol, *ghostcol; /* per local row / ghost column: >= 0 interior (new global index), < 0: -(boundary column + 1) */
+  PetscBool          ismpi, done;
+  PetscSF            sf;
+  PetscLayout        cmap;
+  SplitArrays       *s;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectTypeCompare((PetscObject)A, MATMPIAIJ, &ismpi));
+  if (!ismpi) { /* one rank: PETSc's sequential extraction is fast */
+    PetscCall(MatCreateSubMatrix(A, is_i, is_i, MAT_INITIAL_MATRIX, Aii));
+    if (Bib) {
+      Mat Aib;
+      PetscCall(MatCreateSubMatrix(A, is_i, is_b, MAT_INITIAL_MATRIX, &Aib));
+      PetscCall(MatConvert(Aib, MATDENSE, MAT_INITIAL_MATRIX, Bib));
+      PetscCall(MatDestroy(&Aib));
+    }
+    PetscFunctionReturn(0);
+  }
+  PetscCall(MatGetOwnershipRange(A, &rstart, NULL));
+  PetscCall(MatGetLocalSize(A, &m, NULL));
+  PetscCall(ISGetLocalSize(is_i, &ni));
+  PetscCall(ISGetLocalSize(is_b, &nb));
+  PetscCheck(ni + nb == m, comm, PETSC_ERR_ARG_SIZ, "interior (%" PetscInt_FMT ") and boundary (%" PetscInt_FMT ") rows do not cover the %" PetscInt_FMT " local rows", ni, nb, m);
+  PetscCall(CmsExclusiveScan(comm, ni, &istart));
+  PetscCall(CmsExclusiveScan(comm, nb, &bstart));
+  PetscCall(ISGetSize(is_b, &nb_glob));
+  PetscCall(MatMPIAIJGetSeqAIJ(A, &Ad, &Ao, &garray));
+  PetscCall(MatGetSize(Ao, NULL, &nghost));
+
+  /* the new column of every local row and of every ghost column */
+  PetscCall(PetscMalloc2(m, &newcol, nghost, &ghostcol));
+  PetscCall(ISGetIndices(is_i, &ii));
+  PetscCall(ISGetIndices(is_b, &bb));
+  for (PetscInt k = 0; k < ni; k++) newcol[ii[k] - rstart] = istart + k;
+  for (PetscInt k = 0; k < nb; k++) newcol[bb[k] - rstart] = -(bstart + k + 1);
+  PetscCall(MatGetLayouts(A, NULL, &cmap));
+  PetscCall(PetscSFCreate(comm, &sf));
+  PetscCall(PetscSFSetGraphLayout(sf, cmap, nghost, NULL, PETSC_COPY_VALUES, garray));
+  PetscCall(PetscSFBcastBegin(sf, MPIU_INT, newcol, ghostcol, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(sf, MPIU_INT, newcol, ghostcol, MPI_REPLACE));
+  PetscCall(PetscSFDestroy(&sf));
+
+  PetscCall(MatGetRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &m, &ia, &ja, &done));
+  PetscCheck(done, comm, PETSC_ERR_SUP, "no CSR access to the diagonal block");
+  PetscCall(MatGetRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &m, &ib, &jb, &done));
+  PetscCheck(done, comm, PETSC_ERR_SUP, "no CSR access to the off-diagonal block");
+  PetscCall(MatSeqAIJGetArrayRead(Ad, &va));
+  PetscCall(MatSeqAIJGetArrayRead(Ao, &vb));
+  for (PetscInt k = 0; k < ni; k++) {
+    PetscInt r = ii[k] - rstart;
+    for (PetscInt q = ia[r]; q < ia[r + 1]; q++) nd += newcol[ja[q]] >= 0;
+    for (PetscInt q = ib[r]; q < ib[r + 1]; q++) no += ghostcol[jb[q]] >= 0;
+  }
+  PetscCall(PetscNew(&s));
+  PetscCall(PetscMalloc3(ni + 1, &s->di, nd, &s->dj, nd, &s->da));
+  PetscCall(PetscMalloc3(ni + 1, &s->oi, no, &s->oj, no, &s->oa));
+  if (Bib) PetscCall(MatCreateDense(comm, ni, PETSC_DECIDE, PETSC_DETERMINE, nb_glob, NULL, Bib));
+  {
+    PetscScalar *b = NULL;
+    PetscInt     ldb = 0;
+
+    if (Bib) {
+      PetscCall(MatDenseGetLDA(*Bib, &ldb));
+      PetscCall(MatDenseGetArrayWrite(*Bib, &b));
+      PetscCall(PetscArrayzero(b, ldb * nb_glob));
+    }
+    s->di[0] = s->oi[0] = nd = no = 0;
+    for (PetscInt k = 0; k < ni; k++) {
+      PetscInt r = ii[k] - rstart;
+      /* the diagonal block keeps its order (the new numbering is monotone); the off-diagonal
+         columns, global, stay sorted because garray is */
+      for (PetscInt q = ia[r]; q < ia[r + 1]; q++) {
+        PetscInt c = newcol[ja[q]];
+        if (c >= 0) {
+          s->dj[nd]   = c - istart;
+          s->da[nd++] = va[q];
+        } else if (b) b[k + (-c - 1) * ldb] = va[q];
+      }
+      for (PetscInt q = ib[r]; q < ib[r + 1]; q++) {
+        PetscInt c = ghostcol[jb[q]];
+        if (c >= 0) {
+          s->oj[no]   = c;
+          s->oa[no++] = vb[q];
+        } else if (b) b[k + (-c - 1) * ldb] = vb[q];
+      }
+      s->di[k + 1] = nd;
+      s->oi[k + 1] = no;
+    }
+    if (Bib) {
+      PetscCall(MatDenseRestoreArrayWrite(*Bib, &b));
+      PetscCall(MatAssemblyBegin(*Bib, MAT_FINAL_ASSEMBLY));
+      PetscCall(MatAssemblyEnd(*Bib, MAT_FINAL_ASSEMBLY));
+    }
+  }
+  PetscCall(MatSeqAIJRestoreArrayRead(Ad, &va));
+  PetscCall(MatSeqAIJRestoreArrayRead(Ao, &vb));
+  PetscCall(MatRestoreRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &m, &ia, &ja, &done));
+  PetscCall(MatRestoreRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &m, &ib, &jb, &done));
+  PetscCall(ISRestoreIndices(is_i, &ii));
+  PetscCall(ISRestoreIndices(is_b, &bb));
+  PetscCall(PetscFree2(newcol, ghostcol));
+
+  /* the matrix uses the arrays in place: they live as long as it does */
+  PetscCall(MatCreateMPIAIJWithSplitArrays(comm, ni, ni, PETSC_DETERMINE, PETSC_DETERMINE, s->di, s->dj, s->da, s->oi, s->oj, s->oa, Aii));
+  {
+    PetscContainer c;
+    PetscCall(PetscContainerCreate(PETSC_COMM_SELF, &c));
+    PetscCall(PetscContainerSetPointer(c, s));
+    PetscCall(PetscContainerSetUserDestroy(c, SplitArraysDestroy));
+    PetscCall(PetscObjectCompose((PetscObject)*Aii, "CmsSplitArrays", (PetscObject)c));
+    PetscCall(PetscContainerDestroy(&c));
+  }
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,83 @@
+"""flexcms' own MUMPS interface (-cms_mumps_interface direct, the default: dmumps_c called
+directly, distributed right-hand sides and solution) against PETSc's MATSOLVERMUMPS
+(-cms_mumps_interface petsc), two independent codes driving the same library:
+ - Craig-Bampton of the bar with two RBE2 spiders (SPD K_ii, Cholesky), Craig-Chang (shifted
+   K - sigma M) and a free modal run with RBE3 spiders (saddle point, LDL^T with pivoting and the
+   inertia check) agree on every eigenvalue to 1e-10 and on the span of the modes (sine of the
+   largest principal angle below 1e-8), on 1, 2 and 3 ranks (the solution moved from MUMPS' distribution to PETSc's
+   rows by the interface's PetscSF, a different distribution on every rank count);
+ - the METIS nested-dissection ordering handed to MUMPS as PERM_IN (-factor_mat_mumps_icntl_7 1,
+   the pattern gathered on rank 0) gives the same eigenvalues on 1 and 2 ranks;
+ - the SLEPc eigensolver through the direct interface (a PCSHELL around it) gives the same
+   eigenvalues;
+ - bad input: a MUMPS control the interface sets itself (-factor_mat_mumps_icntl_18) and an
+   unknown -cms_mumps_interface value are errors naming the option (exit 2).
+Singular models (mechanisms, the RBE3 inertia check) go through the default, direct interface in
+test_bad_input."""
+import flexcms_run as fr  # first: it switches to an interpreter with h5py/numpy if needed
+import numpy as np
+
+E, NU, RHO = 2.1e11, 0.3, 7850.0
+
+
+def bar(*extra):
+    return ["-mesh", fr.mesh("bar_tet10"), *fr.material(E, NU, RHO), *extra]
+
+
+CASES = {
+    "cb, 2 RBE2 spiders": bar("-spider", "end_a,end_b", "-interface", "end_a,end_b", "-cms_method", "cb", "-cms_nmodes", 8),
+    "cc, 2 RBE2 spiders": bar("-spider", "end_a,end_b", "-interface", "end_a,end_b", "-cms_method", "cc", "-cms_nmodes", 6),
+    "modal, 2 RBE3 spiders (saddle point)": bar("-spider", "end_a:rbe3,end_b:rbe3", "-cms_method", "modal", "-cms_nmodes", 10),
+}
+
+
+def subspace_sine(A, B):
+    """sin of the largest principal angle between the spans of the rows (modes) of A and B."""
+    qa, _ = np.linalg.qr(np.asarray(A, float).T)
+    qb, _ = np.linalg.qr(np.asarray(B, float).T)
+    return float(np.linalg.norm(qa - qb @ (qb.T @ qa), 2))
+
+
+def eigen_diff(a, b):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    scale = max(np.max(np.abs(a)), 1e-300)
+    return float(np.max(np.abs(a - b) / np.maximum(np.abs(a), 1e-6 * scale)))
+
+
+def eigenvalues(res):
+    return res["/reduced/eigenvalue"] if "/reduced/eigenvalue" in res else res["/modes/eigenvalue"]
+
+
+def main():
+    c = fr.Checks("MUMPS: direct interface vs PETSc's")
+    for name, args in CASES.items():
+        for np_ in (1, 2, 3):
+            d = fr.run([*args, "-cms_mumps_interface", "direct"], ranks=np_, quiet=True)
+            p = fr.run([*args, "-cms_mumps_interface", "petsc"], ranks=np_, quiet=True)
+            c.equal(f"{name}, {np_} rank(s): number of modes", len(eigenvalues(d)), len(eigenvalues(p)))
+            c.less(f"{name}, {np_} rank(s): eigenvalues direct vs petsc (rel., elastic scale)", eigen_diff(eigenvalues(p), eigenvalues(d)), 1e-10,
+                   "the same factorization and operator, different rounding order")
+            c.less(f"{name}, {np_} rank(s): mode subspaces direct vs petsc, sine of the largest principal angle", subspace_sine(p["/modes/shapes"], d["/modes/shapes"]), 1e-8,
+                   "basis-independent (degenerate pairs may rotate)")
+
+    ref = fr.run([*CASES["cb, 2 RBE2 spiders"]], ranks=1, quiet=True)
+    for np_ in (1, 2):
+        m = fr.run([*CASES["cb, 2 RBE2 spiders"], "-factor_mat_mumps_icntl_7", 1, "-info"], ranks=np_, quiet=True)
+        c.less(f"METIS ND as PERM_IN, {np_} rank(s): eigenvalues vs PORD", eigen_diff(eigenvalues(ref), eigenvalues(m)), 1e-10, "another ordering, the same factor")
+        c.true(f"METIS ND as PERM_IN, {np_} rank(s): MUMPS used the given ordering (INFOG(7) = 1)", "MUMPS: ordering 1 " in m.stdout,
+               [l for l in m.stdout.splitlines() if "MUMPS: ordering" in l][:1])
+    s = fr.run([*CASES["cb, 2 RBE2 spiders"], "-fixed_eigensolver", "slepc"], ranks=2, quiet=True)
+    c.less("SLEPc eigensolver through the direct interface, 2 ranks: eigenvalues vs block", eigen_diff(eigenvalues(ref), eigenvalues(s)), 1e-9,
+           "two eigensolvers on one operator (tolerances 1e-8/1e-10 on residuals; eigenvalues to their square)")
+
+    bad = fr.run([*CASES["cb, 2 RBE2 spiders"], "-factor_mat_mumps_icntl_18", 0], ranks=2, quiet=True, expect_rc=None)
+    c.equal("-factor_mat_mumps_icntl_18 (set by the interface): exit code", bad.rc, 2)
+    c.true("-factor_mat_mumps_icntl_18: the message names the option", "-factor_mat_mumps_icntl_18" in bad.stderr + bad.stdout, (bad.stderr + bad.stdout).strip()[:200])
+    bad = fr.run([*CASES["cb, 2 RBE2 spiders"], "-cms_mumps_interface", "pardiso"], ranks=1, quiet=True, expect_rc=None)
+    c.true("-cms_mumps_interface pardiso: an error", bad.rc != 0, f"exit {bad.rc}")
+    c.true("-cms_mumps_interface pardiso: the message names the option", "cms_mumps_interface" in bad.stderr + bad.stdout, (bad.stderr + bad.stdout).strip()[:200])
+    c.finish()
+
+
+if __name__ == "__main__":
+    main()
