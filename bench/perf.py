@@ -18,10 +18,13 @@ For every variant and rank count, --repeats runs; per run:
 Times are medians over the repeats; the ratio is the median of the per-run ratios. The 2-rank
 parallel efficiency T1 / (2 T2) is reported per stage when both rank counts ran.
 
-Variants: default (what a user gets), basis80 (-fixed_block_ncv 80: the earlier default basis of
+Variants: default (what a user gets), petsc_mumps (-cms_mumps_interface petsc: PETSc's
+MATSOLVERMUMPS instead of flexcms' direct MUMPS interface), no_blocks (-factor_mat_mumps_icntl_15 0:
+the MUMPS analysis on variables instead of node blocks), ompi_default (FLEXCMS_MPI_DEFAULTS=0:
+Open MPI's own transport selection instead of shared memory on one node), basis80 (-fixed_block_ncv 80: the earlier default basis of
 the block eigensolver; not run by default, --variants default,basis80), slepc (-fixed_eigensolver slepc: the previous eigensolver),
 baseline (the pipeline before issue #7: SLEPc eigensolver, PETSc MatSetValues assembly,
-input node order). --large adds the 10^6-DOF variant (gmsh -setnumber h 0.0047), one run per rank count.
+input node order, PETSc's MUMPS interface, Open MPI's transport selection). --large adds the 10^6-DOF variant (gmsh -setnumber h 0.0047), one run per rank count.
 
 Results: bench/results/perf<tag>.md and perf<tag>.json.
 """
@@ -38,24 +41,29 @@ import methods  # noqa: E402  (Runner, parse_summary, mesh, reference, median, l
 
 ROOT = methods.ROOT
 CB = ["-cms_method", "cb", "-cms_nmodes", "20", "-cms_orthonormalize", "true"] + methods.SPIDERS + methods.INTERFACE
-VARIANTS = {
+VARIANTS = {  # options, or (options, environment)
     "default": [],
+    "petsc_mumps": ["-cms_mumps_interface", "petsc"],  # PETSc's MATSOLVERMUMPS instead of the direct interface
+    "no_blocks": ["-factor_mat_mumps_icntl_15", "0"],  # MUMPS analysis without the node blocks
+    "ompi_default": ([], {"FLEXCMS_MPI_DEFAULTS": "0"}),  # Open MPI's own transport selection (UCX probe)
     "basis80": ["-fixed_block_ncv", "80"],  # the block eigensolver's earlier default basis (2 nev + 5 b)
     "slepc": ["-fixed_eigensolver", "slepc"],
-    "baseline": ["-fixed_eigensolver", "slepc", "-cms_assembly", "petsc", "-cms_node_order", "input"],
+    # the pipeline before issue #7 (as far as options reach: the sparse x dense kernel is always flexcms')
+    "baseline": (["-fixed_eigensolver", "slepc", "-cms_assembly", "petsc", "-cms_node_order", "input", "-cms_mumps_interface", "petsc"],
+                 {"FLEXCMS_MPI_DEFAULTS": "0"}),
 }
 NCMP = 10
 PAR_STAGES = ["read", "partition", "assemble", "constraint modes", "eigensolve", "projection", "orthonormalization", "write"]
 
 
 class PerfRunner(methods.Runner):
-    def run(self, np, opts):
+    def run(self, np, opts, env=None):
         """As methods.Runner.run, with every rank under /usr/bin/time for its peak RSS."""
         cmd = ["/usr/bin/time", "-f", "flexcms-peak-rss-kb %M", self.flexcms] + opts
         if np > 1:
             cmd = ["mpiexec", "--oversubscribe", "-n", str(np)] + cmd
         t0 = time.time()
-        p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=self.env,
+        p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=dict(self.env, **(env or {})),
                            cwd=self.work, timeout=self.timeout)
         return p.returncode, p.stdout, time.time() - t0
 
@@ -67,9 +75,10 @@ def frequencies(path):
 
 def run_variant(args, runner, msh, ref, label, np, extra, repeats):
     samples = []
+    extra, env = extra if isinstance(extra, tuple) else (extra, {})
     for r in range(repeats):
         out = os.path.join(args.work, f"perf_{label}_np{np}.h5")
-        rc, text, wall = runner.run(np, ["-mesh", msh] + methods.MATERIAL + CB + extra + ["-output", out, "-cms_progress", "0"])
+        rc, text, wall = runner.run(np, ["-mesh", msh] + methods.MATERIAL + CB + extra + ["-output", out, "-cms_progress", "0"], env)
         if rc != 0:
             methods.log(f"  {label} np {np}: FAILED (exit {rc}): {methods.first_error(text)}")
             return {"label": label, "np": np, "error": methods.first_error(text)}
@@ -124,7 +133,7 @@ def main():
     ap.add_argument("--geo", default=os.path.join(ROOT, "meshes", "bar_bench.geo"))
     ap.add_argument("--np", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--variants", default="default,slepc,baseline")
+    ap.add_argument("--variants", default="default,petsc_mumps,no_blocks,ompi_default,slepc,baseline")
     ap.add_argument("--large", action="store_true", help="also the 10^6-DOF variant (gmsh -setnumber h 0.0047), default variant, 1 run per rank count")
     ap.add_argument("--work", default=None)
     ap.add_argument("--results", default=methods.RESULTS)

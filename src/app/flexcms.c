@@ -168,11 +168,12 @@ static PetscErrorCode Run(PetscLogDouble t_start)
    2-rank program; bench/README.md). Only when every rank runs on this node (mpirun sets
    OMPI_COMM_WORLD_SIZE and _LOCAL_SIZE before exec; a singleton has neither) and the user chose
    no transport (OMPI_MCA_pml, OMPI_MCA_btl, or mpirun --mca, which sets them). Multi-node jobs
-   keep Open MPI's own choice. */
+   keep Open MPI's own choice; FLEXCMS_MPI_DEFAULTS=0 keeps it always. */
 static void MpiTransportDefaults(void)
 {
-  const char *world = getenv("OMPI_COMM_WORLD_SIZE"), *local = getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
+  const char *world = getenv("OMPI_COMM_WORLD_SIZE"), *local = getenv("OMPI_COMM_WORLD_LOCAL_SIZE"), *opt = getenv("FLEXCMS_MPI_DEFAULTS");
 
+  if (opt && !strcmp(opt, "0")) return;
   if (getenv("OMPI_MCA_pml") || getenv("OMPI_MCA_btl")) return;
   if ((world || local) && (!world || !local || strcmp(world, local))) return;
   setenv("OMPI_MCA_pml", "ob1", 0);
