@@ -10,7 +10,9 @@
    per-stage times, the MUMPS factorization time, total, and the error of the first 10
    orthonormalized non-rigid frequencies against the reference.
 4. Ordering sweep on the Craig-Bampton K_ii: MUMPS AMD, AMF, PORD, QAMD, auto and METIS ND
-   (-factor_pc_factor_mat_ordering_type metisnd, sequential only), per rank count: factorization
+   (-factor_mat_mumps_icntl_7 1: flexcms' METIS ordering as PERM_IN through its direct MUMPS
+   interface; metisnd_petsc: the PETSc ordering metisnd through PETSc's interface, sequential
+   only, where MUMPS ignores it), per rank count: factorization
    time, time to the end of the factorization (or the total with --sweep full), and the fill
    MUMPS reports (INFOG(29) entries in the factors, RINFOG(1) estimated flops, INFOG(7)
    ordering effectively used).
@@ -53,12 +55,15 @@ ORDERINGS = {
     "pord": (["-factor_mat_mumps_icntl_7", "4"], False),
     "qamd": (["-factor_mat_mumps_icntl_7", "6"], False),
     "auto": (["-factor_mat_mumps_icntl_7", "7"], False),
-    "metisnd": (["-factor_pc_factor_mat_ordering_type", "metisnd"], True),
+    # METIS nested dissection of the node graph handed to MUMPS as PERM_IN by flexcms' direct
+    # interface (any rank count); through PETSc's interface only sequentially and then ignored
+    "metisnd": (["-factor_mat_mumps_icntl_7", "1"], False),
+    "metisnd_petsc": (["-cms_mumps_interface", "petsc", "-factor_pc_factor_mat_ordering_type", "metisnd"], True),
 }
 QUICK_ORDERINGS = ["amd", "pord", "auto", "metisnd"]
 # The combination asked for first, -factor_mat_mumps_icntl_7 1 (MUMPS: use PERM_IN), is
 # rejected by PETSc 3.18's MUMPS interface; run once to record that.
-METIS_ICNTL7_1 = ["-factor_pc_factor_mat_ordering_type", "metisnd", "-factor_mat_mumps_icntl_7", "1"]
+METIS_ICNTL7_1 = ["-cms_mumps_interface", "petsc", "-factor_pc_factor_mat_ordering_type", "metisnd", "-factor_mat_mumps_icntl_7", "1"]
 MUMPS_STATS = ["-factor_mat_mumps_icntl_4", "2"]  # MUMPS prints its ordering and fill
 MUMPS_ORDERING_NAMES = {0: "AMD", 1: "user (PERM_IN)", 2: "AMF", 3: "SCOTCH", 4: "PORD", 5: "METIS", 6: "QAMD"}
 

@@ -6,6 +6,8 @@ directly, distributed right-hand sides and solution) against PETSc's MATSOLVERMU
    inertia check) agree on every eigenvalue to 1e-10 and on the span of the modes (sine of the
    largest principal angle below 1e-8), on 1, 2 and 3 ranks (the solution moved from MUMPS' distribution to PETSc's
    rows by the interface's PetscSF, a different distribution on every rank count);
+ - the analysis on node blocks (ICNTL(15) = 1, the default: one block of 3 DOFs per interior
+   node) and without them give the same eigenvalues;
  - the METIS nested-dissection ordering handed to MUMPS as PERM_IN (-factor_mat_mumps_icntl_7 1,
    the pattern gathered on rank 0) gives the same eigenvalues on 1 and 2 ranks;
  - the SLEPc eigensolver through the direct interface (a PCSHELL around it) gives the same
@@ -66,6 +68,15 @@ def main():
         c.less(f"METIS ND as PERM_IN, {np_} rank(s): eigenvalues vs PORD", eigen_diff(eigenvalues(ref), eigenvalues(m)), 1e-10, "another ordering, the same factor")
         c.true(f"METIS ND as PERM_IN, {np_} rank(s): MUMPS used the given ordering (INFOG(7) = 1)", "MUMPS: ordering 1 " in m.stdout,
                [l for l in m.stdout.splitlines() if "MUMPS: ordering" in l][:1])
+    for np_ in (1, 2):
+        b = fr.run([*CASES["cb, 2 RBE2 spiders"], "-info"], ranks=np_, quiet=True)
+        lines = [l for l in b.stdout.splitlines() if "MUMPS analysis on" in l]
+        nums = [int(w) for w in lines[0].replace("(", " ").split() if w.isdigit()] if lines else []
+        c.true(f"node blocks, {np_} rank(s): every interior node of the spider model is one block of 3 DOFs (nblk = n/3)",
+               len(nums) == 2 and 3 * nums[0] == nums[1], lines[:1])
+        nb = fr.run([*CASES["cb, 2 RBE2 spiders"], "-factor_mat_mumps_icntl_15", 0], ranks=np_, quiet=True)
+        c.less(f"node blocks vs none (-factor_mat_mumps_icntl_15 0), {np_} rank(s): eigenvalues", eigen_diff(eigenvalues(nb), eigenvalues(b)), 1e-10,
+               "another ordering, the same factor")
     s = fr.run([*CASES["cb, 2 RBE2 spiders"], "-fixed_eigensolver", "slepc"], ranks=2, quiet=True)
     c.less("SLEPc eigensolver through the direct interface, 2 ranks: eigenvalues vs block", eigen_diff(eigenvalues(ref), eigenvalues(s)), 1e-9,
            "two eigensolvers on one operator (tolerances 1e-8/1e-10 on residuals; eigenvalues to their square)")

@@ -18,7 +18,11 @@ RANKS = (1, 2, 3)
 # (/modes/residual, ~ eps lambda_max / lambda at the round-off floor) the eigenvalue may move by
 # O(r) relative; where the converged modal residuals exceed 1e-9 (the cantilever's first pair,
 # lambda_max/lambda_1 ~ 1e8: r ~ 5e-8) the tolerance is the sum of the two runs' residuals.
-FREQ_RTOL = 1e-9
+# 3e-9, not 1e-9: MUMPS' parallel factorization schedules its tasks dynamically, so its rounding
+# varies from run to run on the same rank count (measured: the CB bar on 3 ranks repeated, up
+# to 7e-10 apart; 1 vs 3 ranks up to 1.03e-9 in a loaded test run). Errors of substance are
+# orders of magnitude larger.
+FREQ_RTOL = 3e-9
 RIGID_ATOL = 1e-6  # rigid frequencies are round-off: |f_a - f_b| <= 1e-6 f_max
 SHAPE_TOL = 1e-7  # max |phi_a - phi_b| / max |phi_a|: eigenvector round-off (measured <= 1e-9)
 SUBSPACE_TOL = 1e-7  # 1 - smallest cosine of the principal angles
@@ -79,7 +83,7 @@ def compare(c, label, a, b, nb):
         if d > tol or i < 2:
             c.true(f"{label}: mode {i + 1} ({k}) {fa[i]:.10g} vs {fb[i]:.10g} Hz", d <= tol, f"difference {d:.2e} (tol {tol:.1e})")
     if any(k != "rigid" for k in ka):
-        c.less(f"{label}: max relative frequency difference (modes held to 1e-9)", worst["flat"], FREQ_RTOL)
+        c.less(f"{label}: max relative frequency difference (modes held to 3e-9)", worst["flat"], FREQ_RTOL)
     if worst["residual"][1]:
         d, tol = worst["residual"]
         c.less(f"{label}: relative frequency difference at the round-off floor (worst mode)", d, tol, "sum of the two runs' residuals")

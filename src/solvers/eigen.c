@@ -78,7 +78,11 @@ PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev,
   PetscCall(EPSSetOperators(eps, f->A, B));
   PetscCall(EPSSetProblemType(eps, EPS_GHEP));
   PetscCall(EPSSetType(eps, EPSKRYLOVSCHUR));
-  PetscCall(EPSSetDimensions(eps, nev, PETSC_DEFAULT, PETSC_DEFAULT));
+  /* three guard pairs beyond the wanted ones: Krylov-Schur finds the copies of an exactly
+     multiple eigenvalue only through rounding, and one at the end of the wanted range can be
+     missed when the iteration stops as soon as nev pairs converged (a symmetric cube's triple
+     eigenvalue, in one of two unit systems); the guards keep it running a little longer */
+  PetscCall(EPSSetDimensions(eps, PetscMin(nev + 3, N - ndefl), PETSC_DEFAULT, PETSC_DEFAULT));
   PetscCall(EPSSetTolerances(eps, 1e-10, 1000));
   PetscCall(EPSSetWhichEigenpairs(eps, EPS_TARGET_MAGNITUDE));
   PetscCall(EPSSetTarget(eps, 0.0));

@@ -335,7 +335,7 @@ PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMump
   mu->id.ICNTL(18) = 3; /* distributed triplets */
   mu->id.ICNTL(20) = 10; /* distributed dense right-hand sides */
   mu->id.ICNTL(21) = 1;  /* distributed solution */
-  if (mu->id.ICNTL(3) > 0 && mu->id.ICNTL(4) == 0) mu->id.ICNTL(4) = 2;
+  if (mu->id.ICNTL(4) > 0 && mu->id.ICNTL(3) <= 0) mu->id.ICNTL(3) = 6; /* statistics asked: on stdout, as PETSc's interface does */
 
   PetscCall(UpperTriplets(mu, A));
   mu->id.n = (MUMPS_INT)mu->N;
