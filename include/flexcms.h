@@ -256,6 +256,8 @@ PetscErrorCode CmsMatMatMult(Mat A, Mat X, MatReuse scall, Mat *Y);
 /* A(is_i, is_i) as AIJ and (optionally) A(is_i, is_b) as dense, is_i and is_b complementary sets
    of the local rows (one pass; src/solvers/submat.c). */
 PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib);
+/* A square AIJ matrix on CSR arrays it takes over and frees (src/assembly/csr.c). */
+PetscErrorCode CmsMatCreateOnArrays(MPI_Comm comm, PetscInt m, PetscInt N, PetscInt *di, PetscInt *dj, PetscScalar *da, PetscInt *oi, PetscInt *oj, PetscScalar *oa, Mat *A);
 /* Number of eigenvalues of (A, B) below lambda, from the inertia of A - lambda B. */
 PetscErrorCode CmsSturmCount(Mat A, Mat B, PetscReal lambda, PetscInt *count);
 /* Name of the BLAS library the process runs on (from /proc/self/maps). */

@@ -13,7 +13,8 @@ directly, distributed right-hand sides and solution) against PETSc's MATSOLVERMU
  - the SLEPc eigensolver through the direct interface (a PCSHELL around it) gives the same
    eigenvalues;
  - bad input: a MUMPS control the interface sets itself (-factor_mat_mumps_icntl_18) and an
-   unknown -cms_mumps_interface value are errors naming the option (exit 2).
+   unknown -cms_mumps_interface value are errors naming the option (exit 2); MUMPS' memory
+   limited below what it needs (-factor_mat_mumps_icntl_23 1) is a clear error, no file.
 Singular models (mechanisms, the RBE3 inertia check) go through the default, direct interface in
 test_bad_input."""
 import flexcms_run as fr  # first: it switches to an interpreter with h5py/numpy if needed
@@ -84,6 +85,11 @@ def main():
     bad = fr.run([*CASES["cb, 2 RBE2 spiders"], "-factor_mat_mumps_icntl_18", 0], ranks=2, quiet=True, expect_rc=None)
     c.equal("-factor_mat_mumps_icntl_18 (set by the interface): exit code", bad.rc, 2)
     c.true("-factor_mat_mumps_icntl_18: the message names the option", "-factor_mat_mumps_icntl_18" in bad.stderr + bad.stdout, (bad.stderr + bad.stdout).strip()[:200])
+    bad = fr.run([*CASES["cb, 2 RBE2 spiders"], "-factor_mat_mumps_icntl_23", 1], ranks=2, quiet=True, expect_rc=None)
+    out = bad.stderr + bad.stdout
+    c.true("MUMPS limited to 1 MB (-factor_mat_mumps_icntl_23 1): an error naming MUMPS' memory and the option",
+           bad.rc != 0 and "MUMPS" in out and "icntl_23" in out, f"exit {bad.rc}: {out.strip()[:200]}")
+    c.true("MUMPS limited to 1 MB: no result file", "/modes/shapes" not in bad, "")
     bad = fr.run([*CASES["cb, 2 RBE2 spiders"], "-cms_mumps_interface", "pardiso"], ranks=1, quiet=True, expect_rc=None)
     c.true("-cms_mumps_interface pardiso: an error", bad.rc != 0, f"exit {bad.rc}")
     c.true("-cms_mumps_interface pardiso: the message names the option", "cms_mumps_interface" in bad.stderr + bad.stdout, (bad.stderr + bad.stdout).strip()[:200])

@@ -419,39 +419,52 @@ PetscErrorCode CmsAsmCsrAdd(void *ctx, PetscInt n, const PetscInt eqs[], const P
 /* A matrix on the owned-row arrays (taken, or a copy of the pattern) and the value arrays
    (taken); the matrix frees them on destruction. PETSc compacts the off-diagonal column
    numbers in place, so two matrices never share the arrays. */
-static PetscErrorCode CreateOnArrays(CmsAsmCsr c, CmsModel model, PetscBool copy, PetscScalar *dv, PetscScalar *ov, Mat *A)
+/* A square AIJ matrix (m local rows, N global) on CSR arrays it takes over (each from
+   PetscMalloc; off-diagonal columns global, oi/oj/oa unused on one rank); it frees them on
+   destruction. */
+PetscErrorCode CmsMatCreateOnArrays(MPI_Comm comm, PetscInt m, PetscInt N, PetscInt *di, PetscInt *dj, PetscScalar *da, PetscInt *oi, PetscInt *oj, PetscScalar *oa, Mat *A)
 {
   CsrArrays     *arr;
   PetscContainer ct;
-  PetscInt       m = c->neq, nd = c->di[m], no = c->oi[m];
+  PetscMPIInt    size;
 
   PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
   PetscCall(PetscNew(&arr));
-  if (copy) {
-    PetscCall(PetscMalloc1(m + 1, &arr->di));
-    PetscCall(PetscMalloc1(m + 1, &arr->oi));
-    PetscCall(PetscMalloc1(PetscMax(nd, 1), &arr->dj));
-    PetscCall(PetscMalloc1(PetscMax(no, 1), &arr->oj));
-    PetscCall(PetscArraycpy(arr->di, c->di, m + 1));
-    PetscCall(PetscArraycpy(arr->oi, c->oi, m + 1));
-    PetscCall(PetscArraycpy(arr->dj, c->dj, nd));
-    PetscCall(PetscArraycpy(arr->oj, c->oj, no));
-  } else {
-    arr->di = c->di;
-    arr->oi = c->oi;
-    arr->dj = c->dj;
-    arr->oj = c->oj;
-    c->di = c->oi = c->dj = c->oj = NULL;
-  }
-  arr->da = dv;
-  arr->oa = ov;
-  if (c->size == 1) PetscCall(MatCreateSeqAIJWithArrays(model->comm, m, m, arr->di, arr->dj, arr->da, A));
-  else PetscCall(MatCreateMPIAIJWithSplitArrays(model->comm, m, m, model->neq_global, model->neq_global, arr->di, arr->dj, arr->da, arr->oi, arr->oj, arr->oa, A));
+  *arr = (CsrArrays){di, dj, oi, oj, da, oa};
+  if (size == 1) PetscCall(MatCreateSeqAIJWithArrays(comm, m, m, di, dj, da, A));
+  else PetscCall(MatCreateMPIAIJWithSplitArrays(comm, m, m, N, N, di, dj, da, oi, oj, oa, A));
   PetscCall(PetscContainerCreate(PETSC_COMM_SELF, &ct));
   PetscCall(PetscContainerSetPointer(ct, arr));
   PetscCall(PetscContainerSetUserDestroy(ct, CsrArraysDestroy));
-  PetscCall(PetscObjectCompose((PetscObject)*A, "CmsAsmCsrArrays", (PetscObject)ct));
+  PetscCall(PetscObjectCompose((PetscObject)*A, "CmsCsrArrays", (PetscObject)ct));
   PetscCall(PetscContainerDestroy(&ct));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode CreateOnArrays(CmsAsmCsr c, CmsModel model, PetscBool copy, PetscScalar *dv, PetscScalar *ov, Mat *A)
+{
+  PetscInt  m = c->neq, nd = c->di[m], no = c->oi[m];
+  PetscInt *di, *oi, *dj, *oj;
+
+  PetscFunctionBeginUser;
+  if (copy) {
+    PetscCall(PetscMalloc1(m + 1, &di));
+    PetscCall(PetscMalloc1(m + 1, &oi));
+    PetscCall(PetscMalloc1(PetscMax(nd, 1), &dj));
+    PetscCall(PetscMalloc1(PetscMax(no, 1), &oj));
+    PetscCall(PetscArraycpy(di, c->di, m + 1));
+    PetscCall(PetscArraycpy(oi, c->oi, m + 1));
+    PetscCall(PetscArraycpy(dj, c->dj, nd));
+    PetscCall(PetscArraycpy(oj, c->oj, no));
+  } else {
+    di = c->di;
+    oi = c->oi;
+    dj = c->dj;
+    oj = c->oj;
+    c->di = c->oi = c->dj = c->oj = NULL;
+  }
+  PetscCall(CmsMatCreateOnArrays(model->comm, m, model->neq_global, di, dj, dv, oi, oj, ov, A));
   PetscFunctionReturn(0);
 }
 

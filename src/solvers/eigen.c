@@ -39,12 +39,15 @@ PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev,
 
   PetscFunctionBeginUser;
   {
-    /* default: the block solver for the unshifted problems (Craig-Bampton's K_ii: sigma = 0),
-       SLEPc's Krylov-Schur for the shifted free-free ones, where a large |sigma| crowds the
-       wanted theta = 1/(lambda - sigma) together and single-vector Krylov separates them better */
+    /* default: the block solver, also for the shifted problems (modal, Craig-Chang free
+       interface). SLEPc's single-vector Krylov-Schur finds the copies of an exactly multiple
+       eigenvalue only through rounding and missed two of a 5-fold one (NAFEMS FV2, in 3 of 6
+       runs once MUMPS' rounding changed); the block solver holds up to b copies. On the
+       benchmark bar it is also faster there (modal 26 modes: 7.1 s against 16.9 s; cc: 10.2 s
+       against 19.5 s, 2 ranks, one run each). -<prefix>eigensolver slepc keeps SLEPc. */
     char      type[16], opt[128];
     PetscBool block;
-    PetscCall(PetscStrncpy(type, sigma == 0.0 ? "block" : "slepc", sizeof(type)));
+    PetscCall(PetscStrncpy(type, "block", sizeof(type)));
     PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%seigensolver", prefix));
     PetscCall(PetscOptionsGetString(NULL, NULL, opt, type, sizeof(type), NULL));
     PetscCall(PetscStrcmp(type, "block", &block));

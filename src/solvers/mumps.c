@@ -33,6 +33,7 @@ struct _n_CmsMumps {
   PetscSF        sf; /* leaves: MUMPS' solution rows on this rank; roots: PETSc's rows */
   PetscLayout    map;
   PetscBool      initialized;
+  char           prefix[64]; /* of the options, for messages */
 };
 
 static PetscLogEvent CMS_EVENT_MUMPS_ORDER = 0, CMS_EVENT_MUMPS_ANALYSIS = 0, CMS_EVENT_MUMPS_FACTOR = 0, CMS_EVENT_MUMPS_SOLVE = 0;
@@ -60,7 +61,8 @@ static PetscErrorCode MumpsRun(CmsMumps mu, MUMPS_INT job, const char what[])
   e2 = (int)mu->id.INFOG(2);
   if (e1 >= 0) PetscFunctionReturn(0);
   PetscCheck(e1 != -10, mu->comm, PETSC_ERR_MAT_CH_ZRPVT, "%s: MUMPS found the matrix numerically singular (INFOG(1) = -10, %d pivots eliminated): the model is singular or not positive definite (free or under-supported part, or a mechanism)", what, e2);
-  PetscCheck(e1 != -9 && e1 != -8 && e1 != -14 && e1 != -15 && e1 != -17 && e1 != -20, mu->comm, PETSC_ERR_MEM, "%s: MUMPS workspace too small (INFOG(1) = %d, INFOG(2) = %d): raise -<prefix>mat_mumps_icntl_14 (memory relaxation, percent)", what, e1, e2);
+  PetscCheck(e1 != -9 && e1 != -8 && e1 != -14 && e1 != -15 && e1 != -17 && e1 != -20, mu->comm, PETSC_ERR_MEM, "%s: MUMPS workspace too small (INFOG(1) = %d, INFOG(2) = %d): raise -%smat_mumps_icntl_14 (memory relaxation in percent, default 20)", what, e1, e2, mu->prefix);
+  PetscCheck(e1 != -19, mu->comm, PETSC_ERR_MEM, "%s: the memory MUMPS may use (-%smat_mumps_icntl_23, %d MB) is too small (INFOG(1) = -19, INFOG(2) = %d)", what, mu->prefix, (int)mu->id.ICNTL(23), e2);
   PetscCheck(e1 != -13, mu->comm, PETSC_ERR_MEM, "%s: MUMPS could not allocate %d %s (INFOG(1) = -13): out of memory", what, e2 < 0 ? -e2 : e2, e2 < 0 ? "million entries" : "entries");
   SETERRQ(mu->comm, PETSC_ERR_LIB, "%s: MUMPS failed with INFOG(1) = %d, INFOG(2) = %d (see the MUMPS users' guide, section 8)", what, e1, e2);
 }
@@ -306,6 +308,7 @@ PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMump
   PetscFunctionBeginUser;
   PetscCall(MumpsRegisterEvents());
   PetscCall(PetscNew(&mu));
+  PetscCall(PetscStrncpy(mu->prefix, prefix ? prefix : "", sizeof(mu->prefix)));
   PetscCallMPI(MPI_Comm_dup(PetscObjectComm((PetscObject)A), &mu->comm));
   PetscCall(MatGetOwnershipRange(A, &mu->rstart, &rend));
   PetscCall(MatGetSize(A, &mu->N, NULL));

@@ -6,22 +6,6 @@
 #include "flexcms.h"
 #include <petscsf.h>
 
-typedef struct {
-  PetscInt    *di, *dj, *oi, *oj;
-  PetscScalar *da, *oa;
-} SplitArrays;
-
-static PetscErrorCode SplitArraysDestroy(void *ptr)
-{
-  SplitArrays *s = (SplitArrays *)ptr;
-
-  PetscFunctionBeginUser;
-  PetscCall(PetscFree3(s->di, s->dj, s->da));
-  PetscCall(PetscFree3(s->oi, s->oj, s->oa));
-  PetscCall(PetscFree(s));
-  PetscFunctionReturn(0);
-}
-
 /* is_i, is_b: complementary sets of this rank's rows (global indices, sorted). *Aii: the AIJ
    block (rows and columns is_i, numbered in order); *Bib (optional): the dense block A(is_i, is_b),
    boundary columns in the global order of is_b. */
@@ -36,7 +20,8 @@ PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib)
   PetscBool          ismpi, done;
   PetscSF            sf;
   PetscLayout        cmap;
-  SplitArrays       *s;
+  PetscInt          *di, *dj, *oi, *oj;
+  PetscScalar       *da, *oa;
 
   PetscFunctionBeginUser;
   PetscCall(PetscObjectTypeCompare((PetscObject)A, MATMPIAIJ, &ismpi));
@@ -85,9 +70,12 @@ PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib)
     for (PetscInt q = ia[r]; q < ia[r + 1]; q++) nd += newcol[ja[q]] >= 0;
     for (PetscInt q = ib[r]; q < ib[r + 1]; q++) no += ghostcol[jb[q]] >= 0;
   }
-  PetscCall(PetscNew(&s));
-  PetscCall(PetscMalloc3(ni + 1, &s->di, nd, &s->dj, nd, &s->da));
-  PetscCall(PetscMalloc3(ni + 1, &s->oi, no, &s->oj, no, &s->oa));
+  PetscCall(PetscMalloc1(ni + 1, &di));
+  PetscCall(PetscMalloc1(PetscMax(nd, 1), &dj));
+  PetscCall(PetscMalloc1(PetscMax(nd, 1), &da));
+  PetscCall(PetscMalloc1(ni + 1, &oi));
+  PetscCall(PetscMalloc1(PetscMax(no, 1), &oj));
+  PetscCall(PetscMalloc1(PetscMax(no, 1), &oa));
   if (Bib) PetscCall(MatCreateDense(comm, ni, PETSC_DECIDE, PETSC_DETERMINE, nb_glob, NULL, Bib));
   {
     PetscScalar *b = NULL;
@@ -98,7 +86,7 @@ PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib)
       PetscCall(MatDenseGetArrayWrite(*Bib, &b));
       PetscCall(PetscArrayzero(b, ldb * nb_glob));
     }
-    s->di[0] = s->oi[0] = nd = no = 0;
+    di[0] = oi[0] = nd = no = 0;
     for (PetscInt k = 0; k < ni; k++) {
       PetscInt r = ii[k] - rstart;
       /* the diagonal block keeps its order (the new numbering is monotone); the off-diagonal
@@ -106,19 +94,19 @@ PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib)
       for (PetscInt q = ia[r]; q < ia[r + 1]; q++) {
         PetscInt c = newcol[ja[q]];
         if (c >= 0) {
-          s->dj[nd]   = c - istart;
-          s->da[nd++] = va[q];
+          dj[nd]   = c - istart;
+          da[nd++] = va[q];
         } else if (b) b[k + (-c - 1) * ldb] = va[q];
       }
       for (PetscInt q = ib[r]; q < ib[r + 1]; q++) {
         PetscInt c = ghostcol[jb[q]];
         if (c >= 0) {
-          s->oj[no]   = c;
-          s->oa[no++] = vb[q];
+          oj[no]   = c;
+          oa[no++] = vb[q];
         } else if (b) b[k + (-c - 1) * ldb] = vb[q];
       }
-      s->di[k + 1] = nd;
-      s->oi[k + 1] = no;
+      di[k + 1] = nd;
+      oi[k + 1] = no;
     }
     if (Bib) {
       PetscCall(MatDenseRestoreArrayWrite(*Bib, &b));
@@ -134,15 +122,7 @@ PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib)
   PetscCall(ISRestoreIndices(is_b, &bb));
   PetscCall(PetscFree2(newcol, ghostcol));
 
-  /* the matrix uses the arrays in place: they live as long as it does */
-  PetscCall(MatCreateMPIAIJWithSplitArrays(comm, ni, ni, PETSC_DETERMINE, PETSC_DETERMINE, s->di, s->dj, s->da, s->oi, s->oj, s->oa, Aii));
-  {
-    PetscContainer c;
-    PetscCall(PetscContainerCreate(PETSC_COMM_SELF, &c));
-    PetscCall(PetscContainerSetPointer(c, s));
-    PetscCall(PetscContainerSetUserDestroy(c, SplitArraysDestroy));
-    PetscCall(PetscObjectCompose((PetscObject)*Aii, "CmsSplitArrays", (PetscObject)c));
-    PetscCall(PetscContainerDestroy(&c));
-  }
+  /* the matrix uses the arrays in place and frees them */
+  PetscCall(CmsMatCreateOnArrays(comm, ni, PETSC_DETERMINE, di, dj, da, oi, oj, oa, Aii));
   PetscFunctionReturn(0);
 }
