@@ -2,7 +2,7 @@
 # Install the Debian 12 packages flexcms needs to build, run and test. Idempotent.
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config
-      petsc-dev slepc-dev libmetis-dev
+      petsc-dev slepc-dev libmetis-dev libmumps-dev  # libmumps-dev: dmumps_c.h, flexcms calls MUMPS directly
       openmpi-bin libopenmpi-dev libhdf5-openmpi-dev
       libopenblas-dev libopenblas0-pthread
       gmsh python3-numpy python3-h5py python3-matplotlib
