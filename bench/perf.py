@@ -125,7 +125,25 @@ def table(meta, rows):
         if one and two:
             items = [f"{k} {one['stages'][k] / (2 * two['stages'][k]):.2f}" for k in names if one["stages"].get(k) and two["stages"].get(k)]
             out += ["", f"2-rank parallel efficiency T1/(2 T2), {label}: " + ", ".join(items) + f"; wall {one['wall'] / (2 * two['wall']):.2f}"]
+    st = meta.get("startup")
+    if st:
+        out += ["", f"Start-up, `mpiexec -n {st['np']} flexcms -help` (process start to exit, medians of {st['repeats']}, interleaved): "
+                f"shared-memory transport (default) {st['default']:.3f} s, Open MPI's own selection (FLEXCMS_MPI_DEFAULTS=0) {st['ompi']:.3f} s, "
+                f"difference {st['ompi'] - st['default']:.3f} s"]
     return "\n".join(out) + "\n"
+
+
+def startup(args, runner, np, repeats=7):
+    """Median wall time of `mpiexec -n np flexcms -help`, with and without flexcms' transport
+    defaults, interleaved so that both see the same machine."""
+    t = {"default": [], "ompi": []}
+    for _ in range(repeats):
+        for key, env in (("default", {}), ("ompi", {"FLEXCMS_MPI_DEFAULTS": "0"})):
+            cmd = ["mpiexec", "--oversubscribe", "-n", str(np), args.flexcms, "-help"]
+            t0 = time.time()
+            subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=dict(runner.env, **env), cwd=args.work)
+            t[key].append(time.time() - t0)
+    return {"np": np, "repeats": repeats, "default": methods.median(t["default"]), "ompi": methods.median(t["ompi"]), "samples": t}
 
 
 def main():
@@ -167,10 +185,12 @@ def main():
         lref = {"elastic_hz": ref["elastic_hz"]}  # the coarse reference: a discretization-error measure only
         for np in args.np:
             rows.append(run_variant(args, runner, large, lref, "default (10^6 DOF; error vs the 165k reference)", np, [], 1))
+    st = startup(args, runner, max(args.np))
+    methods.log(f"start-up ({st['np']} ranks, -help): default {st['default']:.3f} s, Open MPI's selection {st['ompi']:.3f} s")
     ok = next((r for r in rows if "stages" in r), {})
     meta = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "mesh": os.path.relpath(args.geo, ROOT), "dof": ok.get("dof_free"),
             "blas": ok.get("blas"), "ncores": os.cpu_count(), "repeats": args.repeats, "load_before": load_before,
-            "load_after": os.getloadavg()[0], "seconds": time.time() - t0, "reference": ref["options"]}
+            "load_after": os.getloadavg()[0], "seconds": time.time() - t0, "reference": ref["options"], "startup": st}
     methods.publish(args.results, f"perf{args.tag}", meta, rows, table(meta, rows))
 
 
