@@ -74,26 +74,23 @@ static PetscErrorCode MumpsOptions(CmsMumps mu, const char prefix[])
   static const int fixed[] = {5, 18, 20, 21};
 
   PetscFunctionBeginUser;
-  for (int k = 1; k <= 60; k++) {
-    char      name[64];
-    PetscInt  v;
-    PetscBool set;
+  for (int real = 0; real < 2; real++) /* ICNTL(1..60), then CNTL(1..15) */
+    for (int k = 1; k <= (real ? 15 : 60); k++) {
+      char      name[64];
+      PetscReal v;
+      PetscBool set;
 
-    PetscCall(PetscSNPrintf(name, sizeof(name), "-%smat_mumps_icntl_%d", prefix ? prefix : "", k));
-    PetscCall(PetscOptionsGetInt(NULL, NULL, name, &v, &set));
-    if (!set) continue;
-    for (size_t j = 0; j < sizeof(fixed) / sizeof(fixed[0]); j++) PetscCheck(k != fixed[j], mu->comm, PETSC_ERR_USER_INPUT, "%s: ICNTL(%d) is set by flexcms' MUMPS interface (use -cms_mumps_interface petsc to control it)", name, k);
-    mu->id.ICNTL(k) = (MUMPS_INT)v;
-  }
-  for (int k = 1; k <= 15; k++) {
-    char      name[64];
-    PetscReal v;
-    PetscBool set;
-
-    PetscCall(PetscSNPrintf(name, sizeof(name), "-%smat_mumps_cntl_%d", prefix ? prefix : "", k));
-    PetscCall(PetscOptionsGetReal(NULL, NULL, name, &v, &set));
-    if (set) mu->id.CNTL(k) = v;
-  }
+      PetscCall(PetscSNPrintf(name, sizeof(name), "-%smat_mumps_%s_%d", prefix ? prefix : "", real ? "cntl" : "icntl", k));
+      PetscCall(PetscOptionsGetReal(NULL, NULL, name, &v, &set));
+      if (!set) continue;
+      if (real) {
+        mu->id.CNTL(k) = v;
+        continue;
+      }
+      PetscCheck(PetscAbsReal(v) < 2147483647.0 && v == PetscFloorReal(v), mu->comm, PETSC_ERR_USER_INPUT, "%s %g: an integer is expected", name, (double)v);
+      for (size_t j = 0; j < sizeof(fixed) / sizeof(fixed[0]); j++) PetscCheck(k != fixed[j], mu->comm, PETSC_ERR_USER_INPUT, "%s: ICNTL(%d) is set by flexcms' MUMPS interface (use -cms_mumps_interface petsc to control it)", name, k);
+      mu->id.ICNTL(k) = (MUMPS_INT)v;
+    }
   PetscFunctionReturn(0);
 }
 
