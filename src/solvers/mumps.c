@@ -94,8 +94,38 @@ static PetscErrorCode MumpsOptions(CmsMumps mu, const char prefix[])
   PetscFunctionReturn(0);
 }
 
-/* The local rows' upper triangle (global column >= global row) as 1-based triplets. */
-static PetscErrorCode UpperTriplets(CmsMumps mu, Mat A)
+/* The concatenation, in rank order, of every rank's n values on rank 0 (after lead unset
+   slots; *all NULL and *total 0 elsewhere). */
+static PetscErrorCode GatherOnRoot(CmsMumps mu, PetscInt n, const MUMPS_INT mine[], PetscInt lead, MUMPS_INT **all, PetscInt *total)
+{
+  PetscMPIInt rank, size, cnt, *counts = NULL, *displs = NULL;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(mu->comm, &rank));
+  PetscCallMPI(MPI_Comm_size(mu->comm, &size));
+  PetscCall(PetscMPIIntCast(n, &cnt));
+  *all   = NULL;
+  *total = 0;
+  if (rank == 0) PetscCall(PetscMalloc2(size, &counts, size + 1, &displs));
+  PetscCallMPI(MPI_Gather(&cnt, 1, MPI_INT, counts, 1, MPI_INT, 0, mu->comm));
+  if (rank == 0) {
+    PetscInt64 tot = 0;
+
+    for (PetscMPIInt r = 0; r < size; r++) tot += counts[r];
+    PetscCheck(tot <= PETSC_MPI_INT_MAX, PETSC_COMM_SELF, PETSC_ERR_SUP, "%" PetscInt64_FMT " values are too many to gather on one rank (the pattern for -factor_mat_mumps_icntl_7 1: use 4, PORD)", tot);
+    displs[0] = 0;
+    for (PetscMPIInt r = 0; r < size; r++) displs[r + 1] = displs[r] + counts[r];
+    *total = (PetscInt)tot;
+    PetscCall(PetscMalloc1(lead + tot + 1, all));
+  }
+  PetscCallMPI(MPI_Gatherv(mine, cnt, MPI_INT, rank == 0 ? *all + lead : NULL, counts, displs, MPI_INT, 0, mu->comm));
+  PetscCall(PetscFree2(counts, displs));
+  PetscFunctionReturn(0);
+}
+
+/* The local rows' upper triangle (global column >= global row) as 1-based triplets; with
+   blocks, also the runs of consecutive rows with identical patterns (*nblk sizes in *bsize). */
+static PetscErrorCode UpperTriplets(CmsMumps mu, Mat A, PetscBool blocks, PetscInt *nblk, MUMPS_INT **bsize)
 {
   Mat                Ad, Ao = NULL, B = NULL;
   const PetscInt    *garray = NULL, *ia, *ja, *ib = NULL, *jb = NULL;
@@ -122,10 +152,22 @@ static PetscErrorCode UpperTriplets(CmsMumps mu, Mat A)
     PetscCheck(done, mu->comm, PETSC_ERR_SUP, "cannot get the rows of the matrix to factor");
     PetscCall(MatSeqAIJGetArrayRead(Ao, &vb));
   }
+  *nblk = 0;
+  if (blocks) PetscCall(PetscMalloc1(n, bsize));
   for (PetscInt i = 0; i < n; i++) {
     for (PetscInt q = ia[i]; q < ia[i + 1]; q++) nnz += (cstart + ja[q] >= mu->rstart + i);
     if (Ao)
       for (PetscInt q = ib[i]; q < ib[i + 1]; q++) nnz += (garray[jb[q]] >= mu->rstart + i);
+    if (blocks) {
+      PetscBool same = (PetscBool)(i > 0 && ia[i + 1] - ia[i] == ia[i] - ia[i - 1]);
+      if (same) PetscCall(PetscArraycmp(ja + ia[i], ja + ia[i - 1], ia[i + 1] - ia[i], &same));
+      if (same && Ao) {
+        same = (PetscBool)(ib[i + 1] - ib[i] == ib[i] - ib[i - 1]);
+        if (same) PetscCall(PetscArraycmp(jb + ib[i], jb + ib[i - 1], ib[i + 1] - ib[i], &same));
+      }
+      if (same) (*bsize)[*nblk - 1]++;
+      else (*bsize)[(*nblk)++] = 1;
+    }
   }
   PetscCall(PetscMalloc3(nnz, &mu->irn, nnz, &mu->jcn, nnz, &mu->a));
   nnz = 0;
@@ -164,70 +206,20 @@ static PetscErrorCode UpperTriplets(CmsMumps mu, Mat A)
    identical patterns (the DOFs of one node), NBLK and BLKPTR on rank 0. MUMPS then orders and
    analyses the graph of nodes: on the benchmark part 0.76 s instead of 1.0 s, and 5% fewer
    flops (PORD on the node graph). */
-static PetscErrorCode NodeBlocks(CmsMumps mu, Mat A)
+static PetscErrorCode NodeBlocks(CmsMumps mu, PetscInt nblk, MUMPS_INT bsize[])
 {
-  Mat             Ad, Ao = NULL;
-  const PetscInt *ia, *ja, *ib = NULL, *jb = NULL;
-  PetscInt        n, nblk = 0, *size;
-  PetscBool       isseq, done;
-  PetscMPIInt     rank, nranks, cnt, *counts = NULL, *displs = NULL;
-  MUMPS_INT      *all = NULL;
+  MUMPS_INT *all;
+  PetscInt   total;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscObjectTypeCompare((PetscObject)A, MATSEQAIJ, &isseq));
-  if (isseq) Ad = A;
-  else {
-    PetscBool ismpi;
-    PetscCall(PetscObjectTypeCompare((PetscObject)A, MATMPIAIJ, &ismpi));
-    if (!ismpi) PetscFunctionReturn(0); /* no block detection on other formats */
-    PetscCall(MatMPIAIJGetSeqAIJ(A, &Ad, &Ao, NULL));
-  }
-  PetscCall(MatGetRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
-  PetscCheck(done, mu->comm, PETSC_ERR_SUP, "cannot get the rows of the matrix to factor");
-  if (Ao) {
-    PetscCall(MatGetRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &n, &ib, &jb, &done));
-    PetscCheck(done, mu->comm, PETSC_ERR_SUP, "cannot get the rows of the matrix to factor");
-  }
-  PetscCall(PetscMalloc1(n, &size));
-  for (PetscInt r = 0; r < n; r++) {
-    PetscBool same = (PetscBool)(r > 0 && ia[r + 1] - ia[r] == ia[r] - ia[r - 1]);
-    if (same) PetscCall(PetscArraycmp(ja + ia[r], ja + ia[r - 1], ia[r + 1] - ia[r], &same));
-    if (same && Ao) {
-      same = (PetscBool)(ib[r + 1] - ib[r] == ib[r] - ib[r - 1]);
-      if (same) PetscCall(PetscArraycmp(jb + ib[r], jb + ib[r - 1], ib[r + 1] - ib[r], &same));
-    }
-    if (same) size[nblk - 1]++;
-    else size[nblk++] = 1;
-  }
-  PetscCall(MatRestoreRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
-  if (Ao) PetscCall(MatRestoreRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &n, &ib, &jb, &done));
-
-  PetscCallMPI(MPI_Comm_rank(mu->comm, &rank));
-  PetscCallMPI(MPI_Comm_size(mu->comm, &nranks));
-  PetscCall(PetscMPIIntCast(nblk, &cnt));
-  {
-    MUMPS_INT *mine;
-    PetscCall(PetscMalloc1(nblk, &mine));
-    for (PetscInt b = 0; b < nblk; b++) mine[b] = (MUMPS_INT)size[b];
-    if (rank == 0) PetscCall(PetscMalloc2(nranks, &counts, nranks + 1, &displs));
-    PetscCallMPI(MPI_Gather(&cnt, 1, MPI_INT, counts, 1, MPI_INT, 0, mu->comm));
-    if (rank == 0) {
-      displs[0] = 0;
-      for (PetscMPIInt r = 0; r < nranks; r++) displs[r + 1] = displs[r] + counts[r];
-      PetscCall(PetscMalloc1(displs[nranks] + 1, &all));
-    }
-    PetscCallMPI(MPI_Gatherv(mine, cnt, MPI_INT, all ? all + 1 : NULL, counts, displs, MPI_INT, 0, mu->comm));
-    PetscCall(PetscFree(mine));
-  }
-  PetscCall(PetscFree(size));
-  if (rank == 0) { /* sizes -> BLKPTR (1-based, NBLK + 1 entries) */
-    mu->id.nblk = (MUMPS_INT)displs[nranks];
-    all[0]      = 1;
-    for (PetscInt b = 0; b < displs[nranks]; b++) all[b + 1] += all[b];
+  PetscCall(GatherOnRoot(mu, nblk, bsize, 1, &all, &total));
+  if (all) { /* sizes -> BLKPTR (1-based, NBLK + 1 entries) */
+    all[0] = 1;
+    for (PetscInt b = 0; b < total; b++) all[b + 1] += all[b];
+    mu->id.nblk   = (MUMPS_INT)total;
     mu->id.blkptr = all;
     mu->id.blkvar = NULL; /* blocks of consecutive variables */
-    PetscCall(PetscInfo(NULL, "MUMPS analysis on %d blocks of %" PetscInt_FMT " variables\n", (int)mu->id.nblk, mu->N));
-    PetscCall(PetscFree2(counts, displs));
+    PetscCall(PetscInfo(NULL, "MUMPS analysis on %" PetscInt_FMT " blocks of %" PetscInt_FMT " variables\n", total, mu->N));
   }
   PetscFunctionReturn(0);
 }
@@ -236,31 +228,15 @@ static PetscErrorCode NodeBlocks(CmsMumps mu, Mat A)
    symmetrized, without the diagonal). */
 static PetscErrorCode MetisPermutation(CmsMumps mu, const char prefix[])
 {
-  PetscMPIInt rank, size, cnt;
-  PetscMPIInt *counts = NULL, *displs = NULL;
-  MUMPS_INT   *gi = NULL, *gj = NULL;
-  PetscInt     N = mu->N;
+  MUMPS_INT *gi, *gj;
+  PetscInt   N = mu->N, nz;
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(CMS_EVENT_MUMPS_ORDER, 0, 0, 0, 0));
-  PetscCallMPI(MPI_Comm_rank(mu->comm, &rank));
-  PetscCallMPI(MPI_Comm_size(mu->comm, &size));
-  PetscCall(PetscMPIIntCast((PetscInt)mu->id.nnz_loc, &cnt));
-  if (rank == 0) PetscCall(PetscMalloc2(size, &counts, size + 1, &displs));
-  PetscCallMPI(MPI_Gather(&cnt, 1, MPI_INT, counts, 1, MPI_INT, 0, mu->comm));
-  if (rank == 0) {
-    PetscInt64 tot = 0;
-
-    displs[0] = 0;
-    for (PetscMPIInt r = 0; r < size; r++) tot += counts[r];
-    PetscCheck(tot <= PETSC_MPI_INT_MAX, PETSC_COMM_SELF, PETSC_ERR_SUP, "the matrix pattern (%" PetscInt64_FMT " entries) is too large to gather for the METIS ordering: use -factor_mat_mumps_icntl_7 4 (PORD)", tot);
-    for (PetscMPIInt r = 0; r < size; r++) displs[r + 1] = displs[r] + counts[r];
-    PetscCall(PetscMalloc2(tot, &gi, tot, &gj));
-  }
-  PetscCallMPI(MPI_Gatherv(mu->irn, cnt, MPI_INT, gi, counts, displs, MPI_INT, 0, mu->comm));
-  PetscCallMPI(MPI_Gatherv(mu->jcn, cnt, MPI_INT, gj, counts, displs, MPI_INT, 0, mu->comm));
-  if (rank == 0) {
-    PetscInt  nz = displs[size], *ia, *ja, *pos, *perm;
+  PetscCall(GatherOnRoot(mu, (PetscInt)mu->id.nnz_loc, mu->irn, 0, &gi, &nz));
+  PetscCall(GatherOnRoot(mu, (PetscInt)mu->id.nnz_loc, mu->jcn, 0, &gj, &nz));
+  if (gi) {
+    PetscInt  *ia, *ja, *pos, *perm;
     MUMPS_INT *perm_in;
 
     PetscCall(PetscCalloc1(N + 1, &ia));
@@ -278,7 +254,8 @@ static PetscErrorCode MetisPermutation(CmsMumps mu, const char prefix[])
         ja[pos[gi[k] - 1]++] = gj[k] - 1;
         ja[pos[gj[k] - 1]++] = gi[k] - 1;
       }
-    PetscCall(PetscFree2(gi, gj));
+    PetscCall(PetscFree(gi));
+    PetscCall(PetscFree(gj));
     PetscCall(PetscFree(pos));
     PetscCall(PetscMalloc1(N, &perm));
     PetscCall(PetscMalloc1(N, &perm_in));
@@ -288,7 +265,6 @@ static PetscErrorCode MetisPermutation(CmsMumps mu, const char prefix[])
     PetscCall(PetscFree(perm));
     PetscCall(PetscFree(ia));
     mu->id.perm_in = perm_in;
-    PetscCall(PetscFree2(counts, displs));
   } else {
     /* the ordering options are read on rank 0 only: mark them used here too */
     PetscCall(CmsMetisNDOptionsUsed(mu->comm, prefix));
@@ -337,11 +313,17 @@ PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMump
   mu->id.ICNTL(21) = 1;  /* distributed solution */
   if (mu->id.ICNTL(4) > 0 && mu->id.ICNTL(3) <= 0) mu->id.ICNTL(3) = 6; /* statistics asked: on stdout, as PETSc's interface does */
 
-  PetscCall(UpperTriplets(mu, A));
   mu->id.n = (MUMPS_INT)mu->N;
   PetscCheck((PetscInt)mu->id.n == mu->N, mu->comm, PETSC_ERR_SUP, "MUMPS' 32-bit indices cannot hold %" PetscInt_FMT " equations", mu->N);
-  if (mu->id.ICNTL(7) == 1) PetscCall(MetisPermutation(mu, prefix));
-  if (mu->id.ICNTL(15) == 1) PetscCall(NodeBlocks(mu, A));
+  {
+    PetscInt   nblk = 0;
+    MUMPS_INT *bsize = NULL;
+
+    PetscCall(UpperTriplets(mu, A, (PetscBool)(mu->id.ICNTL(15) == 1), &nblk, &bsize));
+    if (mu->id.ICNTL(7) == 1) PetscCall(MetisPermutation(mu, prefix));
+    if (mu->id.ICNTL(15) == 1) PetscCall(NodeBlocks(mu, nblk, bsize));
+    PetscCall(PetscFree(bsize));
+  }
 
   PetscCall(PetscLogEventBegin(CMS_EVENT_MUMPS_ANALYSIS, A, 0, 0, 0));
   PetscCall(MumpsRun(mu, 1, "MUMPS analysis"));

@@ -10,7 +10,8 @@
 
    PETSc hands a user ordering to the factorization only where the factor type can use one
    (MatFactorGetCanUseOrdering), i.e. for a sequential matrix; on 2+ ranks the factorization
-   orders the matrix itself. */
+   orders the matrix itself. flexcms' direct MUMPS interface (mumps.c) calls CmsMetisNDOrder on
+   the gathered pattern instead and hands the result over as PERM_IN on any rank count. */
 #include <metis.h>
 #include "flexcms.h"
 
