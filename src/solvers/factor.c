@@ -99,16 +99,27 @@ static PetscErrorCode FactorDirect(CmsFactor *f, const char prefix[])
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTimer *timer, CmsFactor *f)
+/* -cms_mumps_interface direct|petsc: whether MUMPS is called directly (the default). */
+static PetscErrorCode MumpsDirect(PetscBool *direct)
 {
   static const char *const ifaces[] = {"direct", "petsc", "CmsMumpsInterface", "CMS_MUMPS_", NULL};
   PetscInt                 iface    = 0;
-  PetscLogDouble           t0, t1;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsGetEList(NULL, NULL, "-cms_mumps_interface", ifaces, 2, &iface, NULL));
+  *direct = (PetscBool)(iface == 0);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTimer *timer, CmsFactor *f)
+{
+  PetscBool      direct;
+  PetscLogDouble t0, t1;
 
   PetscFunctionBeginUser;
   PetscCall(CmsOrderingRegister());
   PetscCall(PetscMemzero(f, sizeof(*f)));
-  PetscCall(PetscOptionsGetEList(NULL, NULL, "-cms_mumps_interface", ifaces, 2, &iface, NULL));
+  PetscCall(MumpsDirect(&direct));
   PetscCall(CmsStagePush(timer, CMS_STAGE_FACTOR));
   f->A    = A;
   f->nlag = nlag;
@@ -124,7 +135,7 @@ PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTim
   PetscCall(KSPSetOperators(f->ksp, A, A));
   PetscCall(KSPSetType(f->ksp, KSPPREONLY));
   PetscCall(PetscTime(&t0));
-  if (iface == 0) PetscCall(FactorDirect(f, prefix));
+  if (direct) PetscCall(FactorDirect(f, prefix));
   else PetscCall(FactorPetsc(f, prefix));
   PetscCall(PetscTime(&t1));
   if (nlag) {
@@ -218,31 +229,44 @@ PetscErrorCode CmsBlasName(char name[], size_t len)
    One symmetric-indefinite MUMPS factorization of that shifted matrix (prefix sturm_). */
 PetscErrorCode CmsSturmCount(Mat A, Mat B, PetscReal lambda, PetscInt *count)
 {
-  Mat      C, F;
-  KSP      ksp;
-  PC       pc;
-  PetscInt nneg, nzero, npos;
+  Mat       C;
+  PetscInt  nneg, nzero;
+  PetscBool direct;
 
   PetscFunctionBeginUser;
+  PetscCall(CmsOrderingRegister());
   PetscCall(MatDuplicate(A, MAT_COPY_VALUES, &C));
   PetscCall(MatAXPY(C, -lambda, B, SAME_NONZERO_PATTERN));
   PetscCall(MatSetOption(C, MAT_SYMMETRIC, PETSC_TRUE));
   PetscCall(MatSetOption(C, MAT_SPD, PETSC_FALSE));
-  PetscCall(KSPCreate(PetscObjectComm((PetscObject)A), &ksp));
-  PetscCall(KSPSetOptionsPrefix(ksp, "sturm_"));
-  PetscCall(KSPSetOperators(ksp, C, C));
-  PetscCall(KSPSetType(ksp, KSPPREONLY));
-  PetscCall(KSPGetPC(ksp, &pc));
-  PetscCall(PCSetType(pc, PCCHOLESKY));
-  PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
   PetscCall(MumpsInertiaDefaults("sturm_"));
-  PetscCall(KSPSetFromOptions(ksp));
-  PetscCall(KSPSetUp(ksp));
-  PetscCall(PCFactorGetMatrix(pc, &F));
-  PetscCall(MatGetInertia(F, &nneg, &nzero, &npos));
+  PetscCall(MumpsDirect(&direct));
+  if (direct) { /* the interface of the shared factorization */
+    CmsMumps mu;
+    PetscCall(CmsMumpsCreate(C, "sturm_", PETSC_FALSE, &mu));
+    PetscCall(CmsMumpsGetInertia(mu, &nneg, &nzero));
+    PetscCall(CmsMumpsDestroy(&mu));
+  } else {
+    KSP      ksp;
+    PC       pc;
+    Mat      F;
+    PetscInt npos;
+
+    PetscCall(KSPCreate(PetscObjectComm((PetscObject)A), &ksp));
+    PetscCall(KSPSetOptionsPrefix(ksp, "sturm_"));
+    PetscCall(KSPSetOperators(ksp, C, C));
+    PetscCall(KSPSetType(ksp, KSPPREONLY));
+    PetscCall(KSPGetPC(ksp, &pc));
+    PetscCall(PCSetType(pc, PCCHOLESKY));
+    PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
+    PetscCall(KSPSetFromOptions(ksp));
+    PetscCall(KSPSetUp(ksp));
+    PetscCall(PCFactorGetMatrix(pc, &F));
+    PetscCall(MatGetInertia(F, &nneg, &nzero, &npos));
+    PetscCall(KSPDestroy(&ksp));
+  }
+  PetscCall(MatDestroy(&C));
   PetscCheck(nzero == 0, PetscObjectComm((PetscObject)A), PETSC_ERR_USER_INPUT, "the frequency cutoff is an eigenvalue of the model (%" PetscInt_FMT " zero pivots): move -cms_fmax slightly", nzero);
   *count = nneg;
-  PetscCall(KSPDestroy(&ksp));
-  PetscCall(MatDestroy(&C));
   PetscFunctionReturn(0);
 }
