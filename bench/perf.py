@@ -133,6 +133,43 @@ def table(meta, rows):
     return "\n".join(out) + "\n"
 
 
+SHIFTED = {"modal": ["-cms_method", "modal", "-cms_nmodes", "26"] + methods.SPIDERS,
+           "cc": ["-cms_method", "cc", "-cms_nmodes", "20"] + methods.SPIDERS + methods.INTERFACE}
+
+
+def shifted(args, runner, msh, ref, np):
+    """The shifted problems (modal, Craig-Chang free interface: K - sigma M) with the block
+    eigensolver (the default) and SLEPc's Krylov-Schur, interleaved runs: wall, eigensolve,
+    the largest eigensolver residual and the frequency error against the full model."""
+    rows = []
+    samples = {(m, e): [] for m in SHIFTED for e in ("block", "slepc")}
+    for r in range(args.repeats):
+        for (m, e), acc in samples.items():
+            out = os.path.join(args.work, f"perf_shifted_{m}_{e}.h5")
+            rc, text, wall = runner.run(np, ["-mesh", msh] + methods.MATERIAL + SHIFTED[m] + ["-free_eigensolver", e, "-output", out, "-cms_progress", "0"])
+            if rc != 0:
+                sys.exit(f"perf.py: {m} with {e} failed (exit {rc}): {methods.first_error(text)}")
+            s = methods.parse_summary(text)
+            f = frequencies(out)
+            os.remove(out)
+            acc.append({"wall": wall, "eigensolve": s["stages"].get("eigensolve"), "residual": s.get("eig_residual"),
+                        "error": max(abs(a - b) / b for a, b in zip(f[:NCMP], ref["elastic_hz"][:NCMP]))})
+            methods.log(f"  shifted {m} {e} np {np} run {r + 1}: wall {wall:.2f} s, eigensolve {acc[-1]['eigensolve']:.2f} s, residual {acc[-1]['residual']:.1e}")
+    for (m, e), acc in samples.items():
+        rows.append({"method": m, "eigensolver": e, "np": np, "wall": methods.median([a["wall"] for a in acc]),
+                     "eigensolve": methods.median([a["eigensolve"] for a in acc]), "residual": max(a["residual"] for a in acc),
+                     "error": max(a["error"] for a in acc), "samples": acc})
+    return rows
+
+
+def shifted_table(rows):
+    out = ["", f"Shifted problems (free part, RBE2 spiders; modal 26 modes, cc 20 modes + 12 attachment modes), {rows[0]['np']} ranks, medians, interleaved runs:", "",
+           "| method | eigensolver | wall [s] | eigensolve [s] | max eigensolver residual | max rel. error (10 freq.) |", "|---|---|---|---|---|---|"]
+    for r in rows:
+        out.append(f"| {r['method']} | {r['eigensolver']} | {r['wall']:.2f} | {r['eigensolve']:.2f} | {r['residual']:.1e} | {r['error']:.2e} |")
+    return "\n".join(out) + "\n"
+
+
 def startup(args, runner, np, repeats=7):
     """Median wall time of `mpiexec -n np flexcms -help`, with and without flexcms' transport
     defaults, interleaved so that both see the same machine."""
@@ -158,6 +195,7 @@ def main():
     ap.add_argument("--timeout", type=float, default=3600)
     ap.add_argument("--fresh-reference", action="store_true")
     ap.add_argument("--tag", default="", help="suffix of the result files: perf<tag>.md/.json")
+    ap.add_argument("--shifted", action="store_true", help="also modal and Craig-Chang (shifted K - sigma M) with the block eigensolver and with SLEPc, on the largest rank count")
     args = ap.parse_args()
     methods.ensure_h5py()
     args.geo = os.path.abspath(args.geo)
@@ -185,13 +223,14 @@ def main():
         lref = {"elastic_hz": ref["elastic_hz"]}  # the coarse reference: a discretization-error measure only
         for np in args.np:
             rows.append(run_variant(args, runner, large, lref, "default (10^6 DOF; error vs the 165k reference)", np, [], 1))
+    srows = shifted(args, runner, msh, ref, max(args.np)) if args.shifted else []
     st = startup(args, runner, max(args.np))
     methods.log(f"start-up ({st['np']} ranks, -help): default {st['default']:.3f} s, Open MPI's selection {st['ompi']:.3f} s")
     ok = next((r for r in rows if "stages" in r), {})
     meta = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "mesh": os.path.relpath(args.geo, ROOT), "dof": ok.get("dof_free"),
             "blas": ok.get("blas"), "ncores": os.cpu_count(), "repeats": args.repeats, "load_before": load_before,
-            "load_after": os.getloadavg()[0], "seconds": time.time() - t0, "reference": ref["options"], "startup": st}
-    methods.publish(args.results, f"perf{args.tag}", meta, rows, table(meta, rows))
+            "load_after": os.getloadavg()[0], "seconds": time.time() - t0, "reference": ref["options"], "startup": st, "shifted": srows}
+    methods.publish(args.results, f"perf{args.tag}", meta, rows, table(meta, rows) + (shifted_table(srows) if srows else ""))
 
 
 if __name__ == "__main__":

@@ -43,8 +43,8 @@ PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev,
        interface). SLEPc's single-vector Krylov-Schur finds the copies of an exactly multiple
        eigenvalue only through rounding and missed two of a 5-fold one (NAFEMS FV2, in 3 of 6
        runs once MUMPS' rounding changed); the block solver holds up to b copies. On the
-       benchmark bar it is also faster there (modal 26 modes: 7.1 s against 16.9 s; cc: 10.2 s
-       against 19.5 s, 2 ranks, one run each). -<prefix>eigensolver slepc keeps SLEPc. */
+       benchmark bar it is also faster there (bench/perf.py --shifted, 2 ranks: modal 26 modes
+       7.1 s against 15.8 s, cc 9.3 s against 19.2 s). -<prefix>eigensolver slepc keeps SLEPc. */
     char      type[16], opt[128];
     PetscBool block;
     PetscCall(PetscStrncpy(type, "block", sizeof(type)));
