@@ -21,7 +21,9 @@ parallel efficiency T1 / (2 T2) is reported per stage when both rank counts ran.
 Variants: default (what a user gets), petsc_mumps (-cms_mumps_interface petsc: PETSc's
 MATSOLVERMUMPS instead of flexcms' direct MUMPS interface), no_blocks (-factor_mat_mumps_icntl_15 0:
 the MUMPS analysis on variables instead of node blocks), ompi_default (FLEXCMS_MPI_DEFAULTS=0:
-Open MPI's own transport selection instead of shared memory on one node), basis80 (-fixed_block_ncv 80: the earlier default basis of
+Open MPI's own transport selection instead of shared memory on one node), own_start
+(-fixed_block_start_shared false: the eigensolver's start block solved in a pass of its own instead
+of with the constraint modes), basis80 (-fixed_block_ncv 80: the earlier default basis of
 the block eigensolver; not run by default, --variants default,basis80), slepc (-fixed_eigensolver slepc: the previous eigensolver),
 baseline (the pipeline before issue #7: SLEPc eigensolver, PETSc MatSetValues assembly,
 input node order, PETSc's MUMPS interface, Open MPI's transport selection). --large adds the 10^6-DOF variant (gmsh -setnumber h 0.0047), one run per rank count.
@@ -47,6 +49,7 @@ VARIANTS = {  # options, or (options, environment)
     "no_blocks": ["-factor_mat_mumps_icntl_15", "0"],  # MUMPS analysis without the node blocks
     "ompi_default": ([], {"FLEXCMS_MPI_DEFAULTS": "0"}),  # Open MPI's own transport selection (UCX probe)
     "basis80": ["-fixed_block_ncv", "80"],  # the block eigensolver's earlier default basis (2 nev + 5 b)
+    "own_start": ["-fixed_block_start_shared", "false"],  # the start block solved by the eigensolver, not with the constraint modes
     "slepc": ["-fixed_eigensolver", "slepc"],
     # the pipeline before issue #7 (as far as options reach: the sparse x dense kernel is always flexcms')
     "baseline": (["-fixed_eigensolver", "slepc", "-cms_assembly", "petsc", "-cms_node_order", "input", "-cms_mumps_interface", "petsc"],

@@ -276,6 +276,9 @@ typedef struct {
   PetscInt   its;
   EPS        eps; /* kept alive (with the shared KSP set up) when res->keep is set on entry */
   PetscBool  keep;
+  /* optional on entry, owned by the caller (block solver): the start block from
+     CmsEigenBlockStart and its image A^{-1} B start, solved with other right-hand sides */
+  Mat start, start_solved;
 } CmsEigenResult;
 
 PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev, PetscInt ndefl, Vec defl[], const char prefix[], CmsEigenResult *res);
@@ -283,6 +286,14 @@ PetscErrorCode CmsEigenResultDestroy(CmsEigenResult *res);
 /* The same with the block shift-invert Krylov solver (-<prefix>eigensolver block); D: deflation
    vectors (M-orthonormal columns) or NULL. */
 PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev, Mat D, const char prefix[], CmsEigenResult *res);
+/* Whether -<prefix>eigensolver selects the block solver (the default) or SLEPc. */
+PetscErrorCode CmsEigenSolverIsBlock(const char prefix[], PetscBool *block);
+/* The block solver's start block for nev modes of (A, B) (partition-independent pseudo-random
+   columns, as many as its block), for a caller that solves A^{-1} B X with other right-hand sides
+   of the same factor and hands X and the solution over in res->start, res->start_solved; NULL
+   where the solver cannot take it (SLEPc selected, RBE3 multipliers, no modes). Without
+   deflation vectors only. */
+PetscErrorCode CmsEigenBlockStart(CmsFactor *f, Mat B, PetscInt nev, const char prefix[], Mat *X);
 
 /* ---------------------------------------------------------------------------------------
    Reduction: a registered method builds the raw CMS basis T (dense, rows = equations) and the

@@ -6,11 +6,11 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
 {
   MPI_Comm          comm = red->comm;
   IS                is_b = red->is_b, is_i;
-  Mat               Kii, Mii, B, Psi;
+  Mat               Kii, Mii, B, Psi, X0 = NULL, SX0 = NULL, Bx, Y;
   Vec               wi = NULL;
   CmsFactor         f;
   CmsEigenResult    eig;
-  PetscInt          rstart, rend, nb, ni, nm = red->nmodes, nb_loc, ni_loc, bstart = 0, m;
+  PetscInt          rstart, rend, nb, ni, nm = red->nmodes, nb_loc, ni_loc, ni_loc0, bstart = 0, m, nx = 0;
   const PetscInt   *ib, *ii;
   PetscScalar      *t;
   const PetscScalar *psi, *phi;
@@ -23,6 +23,7 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
   PetscCheck(nb > 0, comm, PETSC_ERR_USER_INPUT, "-cms_method cb needs boundary DOF: the -interface groups give none");
   PetscCall(ISComplement(is_b, rstart, rend, &is_i));
   PetscCall(ISGetSize(is_i, &ni));
+  PetscCall(ISGetLocalSize(is_i, &ni_loc0));
   PetscCheck(ni > 0, comm, PETSC_ERR_USER_INPUT, "-cms_method cb: every free DOF is a boundary DOF, there is no interior");
   PetscCheck(nm <= ni, comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " exceeds the %" PetscInt_FMT " interior DOF", nm, ni);
   PetscCall(CmsMatSplitInterior(red->K, is_i, is_b, &Kii, &B)); /* B = K_ib, dense */
@@ -35,19 +36,50 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
   PetscCall(CmsFactorCreate(Kii, "factor_", red->nlag, timer, &f));
   PetscCall(CmsProgress(comm, "factorization of K_ii (%" PetscInt_FMT " DOF): %.2f s", ni, f.factor_time));
 
-  /* constraint modes: K_ii Psi = -K_ib, in blocks of right-hand sides */
+  /* constraint modes: K_ii Psi = -K_ib, in blocks of right-hand sides; the eigensolver's start
+     block X0 rides along (K_ii^{-1} M_ii X0 in the same passes over the factor, one block solve
+     fewer) */
   PetscCall(CmsStagePush(timer, CMS_STAGE_CONSTRAINT));
-  PetscCall(MatScale(B, -1.0));
-  PetscCall(MatDuplicate(B, MAT_DO_NOT_COPY_VALUES, &Psi));
-  PetscCall(CmsFactorMatSolve(&f, B, Psi, red->block_size, "constraint modes"));
-  PetscCall(MatDestroy(&B));
+  PetscCall(PetscMemzero(&eig, sizeof(eig)));
+  PetscCall(CmsEigenBlockStart(&f, Mii, nm, "fixed_", &X0));
+  if (X0) PetscCall(MatGetSize(X0, NULL, &nx));
+  {
+    Mat Bs, Ys;
+    PetscCall(MatCreateDense(comm, ni_loc0, PETSC_DECIDE, ni, nb + nx, NULL, &Y));
+    PetscCall(MatCreateDense(comm, ni_loc0, PETSC_DECIDE, ni, nb + nx, NULL, &Bx));
+    PetscCall(MatDenseGetSubMatrix(Bx, PETSC_DECIDE, PETSC_DECIDE, 0, nb, &Bs));
+    PetscCall(MatCopy(B, Bs, SAME_NONZERO_PATTERN));
+    PetscCall(MatScale(Bs, -1.0));
+    PetscCall(MatDenseRestoreSubMatrix(Bx, &Bs));
+    if (X0) {
+      PetscCall(MatDenseGetSubMatrix(Bx, PETSC_DECIDE, PETSC_DECIDE, nb, nb + nx, &Bs));
+      PetscCall(CmsMatMatMult(Mii, X0, MAT_REUSE_MATRIX, &Bs));
+      PetscCall(MatDenseRestoreSubMatrix(Bx, &Bs));
+    }
+    PetscCall(MatDestroy(&B));
+    PetscCall(CmsFactorMatSolve(&f, Bx, Y, red->block_size, "constraint modes"));
+    PetscCall(MatDestroy(&Bx));
+    PetscCall(MatDenseGetSubMatrix(Y, PETSC_DECIDE, PETSC_DECIDE, 0, nb, &Ys));
+    PetscCall(MatDuplicate(Ys, MAT_COPY_VALUES, &Psi));
+    PetscCall(MatDenseRestoreSubMatrix(Y, &Ys));
+    if (X0) {
+      PetscCall(MatDenseGetSubMatrix(Y, PETSC_DECIDE, PETSC_DECIDE, nb, nb + nx, &Ys));
+      PetscCall(MatDuplicate(Ys, MAT_COPY_VALUES, &SX0));
+      PetscCall(MatDenseRestoreSubMatrix(Y, &Ys));
+    }
+    PetscCall(MatDestroy(&Y));
+  }
   PetscCall(CmsStagePop(timer));
 
   /* fixed-boundary normal modes on the same factor */
   PetscCall(CmsStagePush(timer, CMS_STAGE_EIGEN));
-  PetscCall(PetscMemzero(&eig, sizeof(eig)));
   if (nm > 0) {
-    PetscErrorCode ierr = CmsEigenSolve(&f, Mii, 0.0, nm, 0, NULL, "fixed_", &eig);
+    PetscErrorCode ierr;
+    eig.start        = X0;
+    eig.start_solved = SX0;
+    ierr             = CmsEigenSolve(&f, Mii, 0.0, nm, 0, NULL, "fixed_", &eig);
+    PetscCall(MatDestroy(&X0));
+    PetscCall(MatDestroy(&SX0));
     if (ierr) { /* release everything before reporting */
       PetscCall(MatDestroy(&Psi));
       PetscCall(CmsFactorDestroy(&f));

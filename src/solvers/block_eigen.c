@@ -115,10 +115,12 @@ static PetscErrorCode ProjectOut(Mat W, Mat P, Mat MP, PetscReal C[], PetscReal 
 }
 
 /* SVQB: W (m columns) = Q R with Q^T M Q = I; MW = M W on entry; on exit the first *k columns of
-   W and MW hold Q and M Q, R (k x m, leading dimension ldr) the coefficients. Directions with
+   W and MW hold Q and M Q, R (k x m, leading dimension ldr) the coefficients; Z (m columns, or
+   NULL), a linear image of W such as S W, is transformed alike (its first *k columns hold the
+   image of Q). Directions with
    squared M-norm below drop * max(largest, ref) are dropped (the block lost rank; ref: the
    squared norm before a projection, so that a block entirely in the span is recognized). */
-static PetscErrorCode SVQB(Mat W, Mat MW, PetscReal drop, PetscReal ref, PetscReal R[], PetscInt ldr, PetscInt *k, PetscReal *spread)
+static PetscErrorCode SVQB(Mat W, Mat MW, Mat Z, PetscReal drop, PetscReal ref, PetscReal R[], PetscInt ldr, PetscInt *k, PetscReal *spread)
 {
   PetscInt   m, kk = 0;
   PetscReal *G, *s, *U;
@@ -144,9 +146,30 @@ static PetscErrorCode SVQB(Mat W, Mat MW, PetscReal drop, PetscReal ref, PetscRe
     for (PetscInt i = 0; i < m; i++) R[j + i * ldr] = 0;
   PetscCall(CmsDenseAddProduct(W, 0.0, 1.0, W, U));
   PetscCall(CmsDenseAddProduct(MW, 0.0, 1.0, MW, U));
+  if (Z) PetscCall(CmsDenseAddProduct(Z, 0.0, 1.0, Z, U));
   if (spread) *spread = kk ? s[kk - 1] / s[0] : 1;
   PetscCall(PetscFree3(G, s, U));
   *k = kk;
+  PetscFunctionReturn(0);
+}
+
+/* The start block: every column of X partition-independent pseudo-random values. */
+static PetscErrorCode StartFill(Mat X)
+{
+  PetscScalar *x;
+  PetscInt     n, b, ld, rstart;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetLocalSize(X, &n, NULL));
+  PetscCall(MatGetSize(X, NULL, &b));
+  PetscCall(MatGetOwnershipRange(X, &rstart, NULL));
+  PetscCall(MatDenseGetLDA(X, &ld));
+  PetscCall(MatDenseGetArrayWrite(X, &x));
+  for (PetscInt j = 0; j < b; j++)
+    for (PetscInt i = 0; i < n; i++) x[i + j * ld] = StartValue(rstart + i, j);
+  PetscCall(MatDenseRestoreArrayWrite(X, &x));
+  PetscCall(MatAssemblyBegin(X, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(X, MAT_FINAL_ASSEMBLY));
   PetscFunctionReturn(0);
 }
 
@@ -244,13 +267,40 @@ static PetscErrorCode RitzFinish(CmsFactor *f, PetscReal sigma, Mat X, Mat MX, c
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode CmsEigenBlockStart(CmsFactor *f, Mat B, PetscInt nev, const char prefix[], Mat *X)
+{
+  PetscBool block, shared = PETSC_TRUE;
+  PetscInt  n, N;
+  BlockOpts o;
+
+  PetscFunctionBeginUser;
+  *X = NULL;
+  PetscCall(CmsEigenSolverIsBlock(prefix, &block));
+  {
+    char opt[128];
+    PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%sblock_start_shared", prefix));
+    PetscCall(PetscOptionsGetBool(NULL, NULL, opt, &shared, NULL));
+  }
+  if (!block || !shared || f->nlag || nev <= 0) PetscFunctionReturn(0);
+  PetscCall(MatGetSize(B, &N, NULL));
+  if (nev > N) PetscFunctionReturn(0); /* CmsEigenSolveBlock reports it */
+  PetscCall(MatGetLocalSize(B, &n, NULL));
+  PetscCall(GetOptions(prefix, nev, N, &o));
+  PetscCall(MatCreateDense(PetscObjectComm((PetscObject)B), n, PETSC_DECIDE, N, o.b, NULL, X));
+  PetscCall(StartFill(*X));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev, Mat D, const char prefix[], CmsEigenResult *res)
 {
   MPI_Comm   comm = PetscObjectComm((PetscObject)B);
-  PetscInt   n, N, rstart, ndefl = 0, nv, bs, be, nconv = 0, it = 0, nsolve = 0, nritz = 0;
+  PetscInt   n, N, ndefl = 0, nv, bs, be, nconv = 0, it = 0, nsolve = 0, nritz = 0;
   PetscReal *H, *Hs, *theta, *rest, *C, *R, *Y;
-  Mat        V, MV, W, MW, MD = NULL;
+  Mat        V, MV, W, MW, MD = NULL, SW = NULL;
   BlockOpts  o;
+  struct {
+    Mat X, SX;
+  } start = {res->start, res->start_solved};
   char           fail[512] = "";
   PetscErrorCode failcode  = 0;
 
@@ -267,7 +317,6 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
   }
   PetscCall(MatGetSize(B, &N, NULL));
   PetscCall(MatGetLocalSize(B, &n, NULL));
-  PetscCall(MatGetOwnershipRange(B, &rstart, NULL));
   if (D) PetscCall(MatGetSize(D, NULL, &ndefl));
   PetscCheck(nev > 0 && nev <= N - ndefl, comm, PETSC_ERR_USER_INPUT, "%" PetscInt_FMT " modes requested from a problem with %" PetscInt_FMT " DOF", nev, N - ndefl);
   PetscCall(GetOptions(prefix, nev, N - ndefl, &o));
@@ -279,17 +328,19 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
   PetscCall(PetscMalloc3(o.ncv * o.b, &C, o.b * o.b, &R, o.ncv * o.ncv, &Y));
   if (D) PetscCall(CmsMatMatMult(B, D, MAT_INITIAL_MATRIX, &MD));
 
-  /* start block: partition-independent pseudo-random vectors, deflated, M-orthonormalized */
+  /* start block: partition-independent pseudo-random vectors, deflated, M-orthonormalized. A
+     caller that solved it with other right-hand sides (CmsEigenBlockStart) hands over start and
+     S start: SVQB transforms that image alike, and the first block needs no solve of its own. */
+  if (start.X) {
+    PetscInt nc;
+    PetscCall(MatGetSize(start.X, NULL, &nc));
+    PetscCheck(nc == o.b && !D && !f->nlag, comm, PETSC_ERR_PLIB, "block eigensolver %s: a solved start block of %" PetscInt_FMT " columns cannot be used (block %" PetscInt_FMT ", deflation or multipliers)", prefix, nc, o.b);
+    PetscCall(MatDuplicate(start.SX, MAT_COPY_VALUES, &SW));
+  }
   {
-    PetscScalar *x;
-    PetscInt     ld, k;
-    PetscCall(MatDenseGetLDA(W, &ld));
-    PetscCall(MatDenseGetArrayWrite(W, &x));
-    for (PetscInt j = 0; j < o.b; j++)
-      for (PetscInt i = 0; i < n; i++) x[i + j * ld] = StartValue(rstart + i, j);
-    PetscCall(MatDenseRestoreArrayWrite(W, &x));
-    PetscCall(MatAssemblyBegin(W, MAT_FINAL_ASSEMBLY));
-    PetscCall(MatAssemblyEnd(W, MAT_FINAL_ASSEMBLY));
+    PetscInt k;
+    if (start.X) PetscCall(MatCopy(start.X, W, SAME_NONZERO_PATTERN));
+    else PetscCall(StartFill(W));
     if (f->nlag) { /* RBE3 multipliers (massless, constrained): start in the range of S, W <- S W */
       Mat MW0;
       PetscCall(CmsMatMatMult(B, W, MAT_INITIAL_MATRIX, &MW0));
@@ -299,7 +350,7 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
     }
     if (D) PetscCall(ProjectOut(W, D, MD, C, NULL, 0));
     PetscCall(CmsMatMatMult(B, W, MAT_INITIAL_MATRIX, &MW));
-    PetscCall(SVQB(W, MW, 1e-14, 0.0, R, o.b, &k, NULL));
+    PetscCall(SVQB(W, MW, SW, 1e-14, 0.0, R, o.b, &k, NULL));
     PetscCheck(k > 0, comm, PETSC_ERR_PLIB, "block eigensolver %s: empty start block", prefix);
     PetscCall(CopyCols(W, 0, V, 0, k));
     PetscCall(CopyCols(MW, 0, MV, 0, k));
@@ -312,11 +363,17 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
     PetscReal spread;
     Mat      MVb, Vall, MVall, Wm, MWm;
 
-    /* W = S V[:, bs:be] */
+    /* W = S V[:, bs:be] (the start block's image already at hand if the caller solved it) */
     PetscCall(PetscLogEventBegin(CMS_EVENT_BLOCK_SOLVE, 0, 0, 0, 0));
     PetscCall(Cols(MV, bs, be, &MVb));
     PetscCall(Cols(W, 0, m, &Wm));
-    PetscCall(KSPMatSolve(f->ksp, MVb, Wm));
+    if (SW) {
+      Mat S0;
+      PetscCall(Cols(SW, 0, m, &S0));
+      PetscCall(MatCopy(S0, Wm, SAME_NONZERO_PATTERN));
+      PetscCall(MatDenseRestoreSubMatrix(SW, &S0));
+      PetscCall(MatDestroy(&SW));
+    } else PetscCall(KSPMatSolve(f->ksp, MVb, Wm));
     PetscCall(MatDenseRestoreSubMatrix(MV, &MVb));
     PetscCall(PetscLogEventEnd(CMS_EVENT_BLOCK_SOLVE, 0, 0, 0, 0));
     nsolve += m;
@@ -338,7 +395,7 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
         for (PetscInt i = 0; i < nv; i++) s2 += PetscSqr(H[i + (bs + j) * o.ncv]);
         ref = PetscMax(ref, s2);
       }
-      PetscCall(SVQB(Wm, MWm, 1e-20, ref, R, o.b, &k, &spread));
+      PetscCall(SVQB(Wm, MWm, NULL, 1e-20, ref, R, o.b, &k, &spread));
     }
     ncur = nv;
     PetscCheck(nv + k <= o.ncv, comm, PETSC_ERR_PLIB, "block eigensolver %s: basis overflow", prefix);

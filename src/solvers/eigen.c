@@ -24,6 +24,21 @@ static PetscErrorCode EigenMonitor(EPS eps, PetscInt its, PetscInt nconv, PetscS
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode CmsEigenSolverIsBlock(const char prefix[], PetscBool *block)
+{
+  char      type[16], opt[128];
+  PetscBool slepc;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscStrncpy(type, "block", sizeof(type)));
+  PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%seigensolver", prefix));
+  PetscCall(PetscOptionsGetString(NULL, NULL, opt, type, sizeof(type), NULL));
+  PetscCall(PetscStrcmp(type, "block", block));
+  PetscCall(PetscStrcmp(type, "slepc", &slepc));
+  PetscCheck(*block || slepc, PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "%s %s: unknown eigensolver (use slepc or block)", opt, type);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev, PetscInt ndefl, Vec defl[], const char prefix[], CmsEigenResult *res)
 {
   MPI_Comm         comm = PetscObjectComm((PetscObject)B);
@@ -45,12 +60,8 @@ PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev,
        runs once MUMPS' rounding changed); the block solver holds up to b copies. On the
        benchmark bar it is also faster there (bench/perf.py --shifted, 2 ranks: modal 26 modes
        7.1 s against 15.8 s, cc 9.3 s against 19.2 s). -<prefix>eigensolver slepc keeps SLEPc. */
-    char      type[16], opt[128];
     PetscBool block;
-    PetscCall(PetscStrncpy(type, "block", sizeof(type)));
-    PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%seigensolver", prefix));
-    PetscCall(PetscOptionsGetString(NULL, NULL, opt, type, sizeof(type), NULL));
-    PetscCall(PetscStrcmp(type, "block", &block));
+    PetscCall(CmsEigenSolverIsBlock(prefix, &block));
     if (block) {
       Mat D = NULL;
       if (ndefl) {
@@ -68,7 +79,6 @@ PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev,
       PetscCall(MatDestroy(&D));
       PetscFunctionReturn(0);
     }
-    PetscCheck(!strcmp(type, "slepc"), PetscObjectComm((PetscObject)B), PETSC_ERR_USER_INPUT, "%s %s: unknown eigensolver (use slepc or block)", opt, type);
   }
   PetscCall(PetscMemzero(res, sizeof(*res)));
   res->keep = keep;
