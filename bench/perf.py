@@ -8,7 +8,8 @@ E 2.1e11 Pa, nu 0.3, rho 7850 kg/m^3, free, an RBE2 spider on each end face (end
 two attachment points (12 boundary DOF), Craig-Bampton with 20 fixed-boundary modes,
 orthonormalized, written to HDF5: options/bar_cb.yml with the mesh replaced.
 
-For every variant and rank count, --repeats runs; per run:
+For every variant and rank count, --repeats runs (variant after variant, or with --interleave
+one run of each per round, so that a comparison sees one machine state); per run:
   wall           process start to exit (mpiexec included), measured here
   factorization  the one numeric factorization of K_ii (analysis + numeric, flexcms' summary)
   ratio          wall / factorization of the same run
@@ -76,33 +77,56 @@ def frequencies(path):
     return sorted(f for f, k in zip(freq, kind) if k != "rigid")
 
 
-def run_variant(args, runner, msh, ref, label, np, extra, repeats):
-    samples = []
+def one_run(args, runner, msh, ref, label, np, extra, r):
+    """Run r + 1 of a variant: the summary's numbers, wall, peak RSS, error; or an error entry."""
     extra, env = extra if isinstance(extra, tuple) else (extra, {})
-    for r in range(repeats):
-        out = os.path.join(args.work, f"perf_{label}_np{np}.h5")
-        rc, text, wall = runner.run(np, ["-mesh", msh] + methods.MATERIAL + CB + extra + ["-output", out, "-cms_progress", "0"], env)
-        if rc != 0:
-            methods.log(f"  {label} np {np}: FAILED (exit {rc}): {methods.first_error(text)}")
-            return {"label": label, "np": np, "error": methods.first_error(text)}
-        s = methods.parse_summary(text)
-        f = frequencies(out)
-        os.remove(out)
-        el = ref["elastic_hz"][:NCMP]
-        s["wall"] = wall
-        s["rss_kb"] = [int(x) for x in re.findall(r"flexcms-peak-rss-kb (\d+)", text)]
-        s["max_rel_error"] = max(abs(a - b) / b for a, b in zip(f[:NCMP], el))
-        s["ratio"] = wall / s["numeric_factor"] if s.get("numeric_factor") else None
-        samples.append(s)
-        methods.log(f"  {label} np {np} run {r + 1}: wall {wall:.2f} s, factorization {s.get('numeric_factor', 0):.2f} s, ratio {s['ratio']:.2f}, error {s['max_rel_error']:.2e}")
+    out = os.path.join(args.work, f"perf_{label}_np{np}.h5")
+    rc, text, wall = runner.run(np, ["-mesh", msh] + methods.MATERIAL + CB + extra + ["-output", out, "-cms_progress", "0"], env)
+    if rc != 0:
+        methods.log(f"  {label} np {np}: FAILED (exit {rc}): {methods.first_error(text)}")
+        return {"failed": methods.first_error(text)}
+    s = methods.parse_summary(text)
+    f = frequencies(out)
+    os.remove(out)
+    el = ref["elastic_hz"][:NCMP]
+    s["wall"] = wall
+    s["rss_kb"] = [int(x) for x in re.findall(r"flexcms-peak-rss-kb (\d+)", text)]
+    s["max_rel_error"] = max(abs(a - b) / b for a, b in zip(f[:NCMP], el))
+    s["ratio"] = wall / s["numeric_factor"] if s.get("numeric_factor") else None
+    methods.log(f"  {label} np {np} run {r + 1}: wall {wall:.2f} s, factorization {s.get('numeric_factor', 0):.2f} s, ratio {s['ratio']:.2f}, error {s['max_rel_error']:.2e}")
+    return s
+
+
+def summarize(label, np, samples):
+    """Medians over the runs of one variant and rank count."""
+    bad = [s for s in samples if "failed" in s]
+    if bad:
+        return {"label": label, "np": np, "error": bad[0]["failed"]}
     med = methods.median
     stages = {k: med([s["stages"].get(k) for s in samples]) for k in samples[0]["stages"]}
-    return {"label": label, "np": np, "repeats": repeats, "wall": med([s["wall"] for s in samples]),
+    return {"label": label, "np": np, "repeats": len(samples), "wall": med([s["wall"] for s in samples]),
             "total": med([s["total"] for s in samples]), "factorization": med([s["numeric_factor"] for s in samples]),
             "ratio": med([s["ratio"] for s in samples]), "stages": stages,
             "rss_mb_max_rank": max(max(s["rss_kb"] or [0]) for s in samples) / 1024.0,
             "max_rel_error": max(s["max_rel_error"] for s in samples), "eig_residual": max(s.get("eig_residual", 0) for s in samples),
             "dof_free": samples[0].get("dof_free"), "blas": samples[0].get("blas"), "samples": samples}
+
+
+def run_variants(args, runner, msh, ref, cases, repeats, interleave):
+    """cases: (label, np, extra) triples. Every case `repeats` times, either case after case or
+    (interleave) one run of every case per round, so that all see the same machine state."""
+    samples = {i: [] for i in range(len(cases))}
+    if interleave:
+        for r in range(repeats):
+            for i, (label, np, extra) in enumerate(cases):
+                samples[i].append(one_run(args, runner, msh, ref, label, np, extra, r))
+    else:
+        for i, (label, np, extra) in enumerate(cases):
+            for r in range(repeats):
+                samples[i].append(one_run(args, runner, msh, ref, label, np, extra, r))
+                if "failed" in samples[i][-1]:
+                    break
+    return [summarize(label, np, samples[i]) for i, (label, np, _) in enumerate(cases)]
 
 
 def fmt(x, f="{:.2f}"):
@@ -111,7 +135,7 @@ def fmt(x, f="{:.2f}"):
 
 def table(meta, rows):
     out = [f"flexcms performance benchmark: {meta['mesh']}, {meta['dof']} free DOF, Craig-Bampton, 12 boundary DOF (2 RBE2 spiders), 20 fixed-boundary modes, orthonormalized, HDF5; "
-           f"BLAS {meta['blas']}, {meta['ncores']} cores; medians of {meta['repeats']} run(s); load average {meta['load_before']:.1f} before, {meta['load_after']:.1f} after", ""]
+           f"BLAS {meta['blas']}, {meta['ncores']} cores; medians of {meta['repeats']} run(s){', interleaved' if meta.get('interleave') else ''}; load average {meta['load_before']:.1f} before, {meta['load_after']:.1f} after", ""]
     names = sorted({k for r in rows if "stages" in r for k in r["stages"]}, key=lambda k: PAR_STAGES.index(k) if k in PAR_STAGES else 99)
     out.append("| variant | ranks | wall [s] | factorization [s] | wall / factorization | " + " | ".join(names) + " | peak RSS / rank [MB] | max rel. error (10 freq.) |")
     out.append("|---|---|---|---|---|" + "---|" * len(names) + "---|---|")
@@ -198,6 +222,7 @@ def main():
     ap.add_argument("--timeout", type=float, default=3600)
     ap.add_argument("--fresh-reference", action="store_true")
     ap.add_argument("--tag", default="", help="suffix of the result files: perf<tag>.md/.json")
+    ap.add_argument("--interleave", action="store_true", help="one run of every variant and rank count per round (same machine state for all) instead of variant after variant")
     ap.add_argument("--shifted", action="store_true", help="also modal and Craig-Chang (shifted K - sigma M) with the block eigensolver and with SLEPc, on the largest rank count")
     args = ap.parse_args()
     methods.ensure_h5py()
@@ -214,10 +239,8 @@ def main():
     ref_args = argparse.Namespace(**vars(args))
     ref_args.np = max(args.np)
     ref = methods.reference(ref_args, runner, msh, key)
-    rows = []
-    for label in args.variants.split(","):
-        for np in args.np:
-            rows.append(run_variant(args, runner, msh, ref, label, np, VARIANTS[label], args.repeats))
+    rows = run_variants(args, runner, msh, ref, [(label, np, VARIANTS[label]) for label in args.variants.split(",") for np in args.np],
+                        args.repeats, args.interleave)
     if args.large:
         large = os.path.join(args.work, "bar_bench_1M.msh")
         if not os.path.exists(large):
@@ -225,13 +248,13 @@ def main():
             subprocess.run(["gmsh", "-3", "-format", "msh41", "-bin", "-setnumber", "h", "0.0047", args.geo, "-o", large], check=True, stdout=subprocess.DEVNULL)
         lref = {"elastic_hz": ref["elastic_hz"]}  # the coarse reference: a discretization-error measure only
         for np in args.np:
-            rows.append(run_variant(args, runner, large, lref, "default (10^6 DOF; error vs the 165k reference)", np, [], 1))
+            rows += run_variants(args, runner, large, lref, [("default (10^6 DOF; error vs the 165k reference)", np, [])], 1, False)
     srows = shifted(args, runner, msh, ref, max(args.np)) if args.shifted else []
     st = startup(args, runner, max(args.np))
     methods.log(f"start-up ({st['np']} ranks, -help): default {st['default']:.3f} s, Open MPI's selection {st['ompi']:.3f} s")
     ok = next((r for r in rows if "stages" in r), {})
     meta = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "mesh": os.path.relpath(args.geo, ROOT), "dof": ok.get("dof_free"),
-            "blas": ok.get("blas"), "ncores": os.cpu_count(), "repeats": args.repeats, "load_before": load_before,
+            "blas": ok.get("blas"), "ncores": os.cpu_count(), "repeats": args.repeats, "interleave": args.interleave, "load_before": load_before,
             "load_after": os.getloadavg()[0], "seconds": time.time() - t0, "reference": ref["options"], "startup": st, "shifted": srows}
     methods.publish(args.results, f"perf{args.tag}", meta, rows, table(meta, rows) + (shifted_table(srows) if srows else ""))
 

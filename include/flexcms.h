@@ -337,6 +337,7 @@ struct _n_CmsReduction {
   PetscReal dependent_tol; /* drop reduced-mass directions with s_i <= tol * s_max */
   PetscReal ortho_cond;    /* above this condition number of the scaled Mhat, orthonormalize at the full level */
   PetscReal shift_rel;     /* modal: shift sigma = -shift_rel * mean(diag K / diag M) */
+  PetscBool cc_refactor;   /* cc: a second factorization where the shift is large against the retained eigenvalues */
   PetscInt  nlag;          /* RBE3 multiplier equations of K (interior, zero mass) */
   PetscInt  max_rigid;     /* more zero modes than this is a mechanism (error) */
   PetscBool check;         /* a posteriori full-model residuals of the final modes */

@@ -15,6 +15,7 @@ Known defects (see the report) are printed as NOTE lines and worked around with 
 options so that the checks test the numerics, not the classification heuristics."""
 import math
 import os
+import re
 import tempfile
 
 import flexcms_run as fr  # first: it switches to an interpreter with h5py/numpy if needed
@@ -100,6 +101,12 @@ def test_units(c, np_):
 
 
 # ---------------------------------------------------------------------------------------- 2
+def attach_its(res):
+    """cc: iterations of the flexibility solve, from the summary."""
+    m = re.search(r"attachment modes: flexibility converged in (\d+) iterations", res.stdout)
+    return int(m.group(1)) if m else -1
+
+
 def test_contrast(c, np_):
     print("-- 2. material contrast: mixed_small, steel E = 2.1e11, alu E = 2.1e11/ratio")
     base = ["-mesh", fr.mesh("mixed_small"), *fr.material(2.1e11, NU, 7850.0), "-material_alu_rho", 2700]
@@ -135,15 +142,27 @@ def test_contrast(c, np_):
         # round-off floor of the soft modes: u lambda_max(steel)/lambda_7 ~ 2e-16 * 1e8 / 0.12 = 2e-7 at ratio 1e9
         c.less(f"ratio {ratio:.0e}: {np_} vs {other_ranks(np_)} ranks, first 8 elastic, max rel. frequency difference", rel,
                1e-8 if ratio <= 1e6 else 1e-7, "rank-independent up to the round-off floor u*lambda_max/lambda")
+        # Craig-Chang: the automatic shift is set by the stiff material; at ratio 1e9 it is large
+        # against the soft material's retained eigenvalues (|sigma| = 3.7, lambda_8 = 0.79), the
+        # flexibility iteration would barely contract (once a false "mechanism"), and cc factors
+        # K - sigma' M once more with sigma' = -lambda_8 / 10; at 1e6 one factorization suffices.
         cc = run(mat + ["-cms_method", "cc", "-interface", "origin", "-cms_nmodes", 8], ranks=np_, expect_rc=None)
+        c.equal(f"ratio {ratio:.0e}: cc exit code", cc.rc, 0, [ln for ln in cc.stderr.splitlines() if "flexcms: error" in ln][:1])
         if cc.rc == 0:
             fc = elastic(cc)[:8]
-            c.less(f"ratio {ratio:.0e}: cc vs modal, first 8 elastic, max rel. diff", float(np.max(np.abs(fc - fe[:8]) / fe[:8])), 1e-8,
-                   "Craig-Chang keeps the free modes exactly (second, independent solve)")
-        else:
-            print(f"NOTE (known defect B2): ratio {ratio:.0e}: cc exits {cc.rc}: {[ln for ln in cc.stderr.splitlines() if 'flexcms: error' in ln][:1]}")
-            c.true(f"ratio {ratio:.0e}: cc failure is a clean error (exit 2/3 with message, no file)",
-                   cc.rc in (2, 3) and "flexcms: error:" in cc.stderr and "/modes/frequency" not in cc)
+            c.less(f"ratio {ratio:.0e}: cc vs modal, first 8 elastic, max rel. diff", float(np.max(np.abs(fc - fe[:8]) / fe[:8])),
+                   1e-8 if ratio <= 1e6 else 1e-7, "Craig-Chang keeps the free modes exactly (second, independent solve), "
+                   "up to the round-off floor u*lambda_max/lambda (2e-7 at 1e9, as across rank counts)")
+            c.equal(f"ratio {ratio:.0e}: cc numeric factorizations", cc.attrs["/timing"]["numeric_factorizations"], 1 if ratio <= 1e6 else 2,
+                    "a second one only where the shift is large against the retained eigenvalues")
+            c.less(f"ratio {ratio:.0e}: cc flexibility iterations", attach_its(cc), 20, "contraction below 0.1 per step down to 1e-14")
+        if ratio > 1e6:
+            # the single factorization: contraction 0.8 per step, about 100 iterations or a clean error
+            old = run(mat + ["-cms_method", "cc", "-interface", "origin", "-cms_nmodes", 8, "-cms_cc_refactor", "false"], ranks=np_, expect_rc=None)
+            c.true(f"ratio {ratio:.0e}, -cms_cc_refactor false: a clean error (exit 2/3, no file) or at least 3 x the iterations",
+                   (old.rc in (2, 3) and "flexcms: error:" in old.stderr and "/modes/frequency" not in old)
+                   or (old.rc == 0 and cc.rc == 0 and attach_its(old) >= 3 * attach_its(cc)),
+                   f"exit {old.rc}, iterations {attach_its(old) if old.rc == 0 else '-'} vs {attach_its(cc) if cc.rc == 0 else '-'}")
     # Soft limit: as E_steel/E_alu -> inf the steel block moves rigidly and the low modes depend on
     # E_alu only, f ~ sqrt(E_alu); the steel compliance enters at O(E_alu/E_steel) = 1e-6.
     s = f7[1e9][:8] * math.sqrt(1e3)

@@ -62,6 +62,7 @@ PetscErrorCode CmsSummaryPrint(MPI_Comm comm, CmsModel model, CmsReduction red, 
       }
     if (nn) PetscCall(PetscPrintf(comm, "  eigensolver: %" PetscInt_FMT " normal modes, max relative residual %.3e, %" PetscInt_FMT " restarts\n", nn, (double)rmax, red->eig_its));
   }
+  if (red->attach_its > 0) PetscCall(PetscPrintf(comm, "  attachment modes: flexibility converged in %" PetscInt_FMT " iterations\n", red->attach_its));
   if (red->orthonormalize && red->check) PetscCall(PetscPrintf(comm, "  orthogonality: max|Phi'M Phi - I| = %.3e, max|Phi'K Phi - Lambda|/max(lambda) = %.3e; rigid modes %" PetscInt_FMT ", dependent removed %" PetscInt_FMT "\n", (double)red->orth_mass, (double)red->orth_stiff, red->nrigid, red->ndependent));
   else if (red->orthonormalize) PetscCall(PetscPrintf(comm, "  orthogonality (reduced matrices, Q'Mhat Q; full model with -cms_check): max|Phi'M Phi - I| = %.3e, max|Phi'K Phi - Lambda|/max(lambda) = %.3e; rigid modes %" PetscInt_FMT ", dependent removed %" PetscInt_FMT "\n", (double)red->orth_mass, (double)red->orth_stiff, red->nrigid, red->ndependent));
   {

@@ -3,10 +3,14 @@
    A = K - sigma M (sigma < 0 small: K of a free part is singular and is never factored).
 
    Attachment mode of boundary DOF j:  psi_j = G_r e_j,  G_r = P^T K^+ P - Phi_e Lambda_e^{-1} Phi_e^T,
-   P = I - M Phi_r Phi_r^T (inertia relief), K^+ the elastic flexibility. y = P^T K^+ P f is the
-   solution of K y = P f that is M-orthogonal to the rigid modes. It is obtained exactly with the
-   shifted factor by the fixed point  y <- P^T A^{-1} (P f - sigma M y)  (A y = K y - sigma M y),
-   which contracts by |sigma| / (lambda_1 + |sigma|) per step on the elastic components. */
+   P = I - M Phi_r Phi_r^T (inertia relief), K^+ the elastic flexibility. With D = [Phi_r Phi_e]
+   (M-orthonormal) and Q = I - M D D^T, G_r f is the solution y of K y = Q f that is M-orthogonal
+   to D: the flexibility of the modes not retained. It is obtained exactly with the shifted factor
+   by the fixed point  y <- Q^T A^{-1} (Q f - sigma M y)  (A y = K y - sigma M y), which contracts
+   by |sigma| / (lambda_{nm+1} + |sigma|) per step: the retained modes, the slowest components,
+   are not iterated on. Where |sigma| is not small against the retained eigenvalues (a very soft
+   material next to a stiff one sets the automatic shift), A is factored once more with
+   sigma' = -lambda_nm / 10 for this iteration. */
 #include "flexcms.h"
 #include <petscblaslapack.h>
 
@@ -89,8 +93,10 @@ PetscErrorCode CmsReductionRigidModes(CmsReduction red, Mat *Phir, PetscInt *nri
   PetscFunctionReturn(0);
 }
 
-/* Y <- Y - Phir (M Phir)^T Y: remove the rigid components (M-orthogonal projection P^T). */
-static PetscErrorCode ProjectOutRigid(Mat Y, Mat Phir, Mat MPhir, PetscInt nrig)
+#define MECHANISM_MSG "cc: the part has zero-energy deformation modes besides its %" PetscInt_FMT " rigid-body modes (a mechanism, e.g. pieces joined by a single node or edge, or loose elements): the residual flexibility does not exist; fix the mesh, or declare the zero modes with -cms_max_rigid"
+
+/* Y <- Y - Phir (M Phir)^T Y: remove the components along the M-orthonormal columns of Phir. */
+static PetscErrorCode ProjectOut(Mat Y, Mat Phir, Mat MPhir, PetscInt nrig)
 {
   PetscReal *G;
   PetscInt   nb;
@@ -142,14 +148,15 @@ static PetscErrorCode ReleaseWork(CmsEigenResult *eig, PetscInt nmat, Mat *mats[
 static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
 {
   MPI_Comm       comm = red->comm;
-  Mat            A, Phir = NULL, MPhir = NULL, F, Y, Ynew, MY;
-  CmsFactor      f;
+  Mat            A, Phir = NULL, MPhir = NULL, F, Y, Ynew, MY, Dm = NULL, MDm = NULL, A2 = NULL;
+  CmsFactor      f, f2, *fa;
+  PetscBool      mechanism = PETSC_FALSE;
   CmsEigenResult eig, ee = {0};
   Vec           *defl = NULL;
   Mat            Ve   = NULL;
-  PetscInt       extra, nz = 0, ndefl = 0;
+  PetscInt       extra, nz = 0, ndefl = 0, nd;
   PetscInt       N, n, nm = red->nmodes, nb, nbl, nrig, rstart, bstart = 0, its;
-  PetscReal      sigma, *C, diff = 0;
+  PetscReal      sigma, sa, *C, diff = 0;
 
   PetscFunctionBeginUser;
   PetscCall(MatGetSize(red->K, &N, NULL));
@@ -225,6 +232,53 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   }
   PetscCall(CmsStagePop(timer));
 
+  /* an undeclared zero mode among the retained ones: a mechanism (the flexibility does not exist) */
+  if (nm > 0 && ee.lambda[0] <= PetscMax(red->rigid_tol * red->rigid_tol * ee.lambda[nm - 1], 1e-6 * PetscAbsReal(sigma))) mechanism = PETSC_TRUE;
+  if (mechanism) {
+    Mat *mats[] = {&Ve, &Phir, &MPhir, &A};
+    PetscCall(ReleaseWork(&eig, 4, mats, &defl, ndefl, &f));
+  }
+  PetscCheck(!mechanism, comm, PETSC_ERR_USER_INPUT, MECHANISM_MSG, nrig);
+
+  /* D = [Phi_r Phi_e], M D */
+  nd = nrig + nm;
+  if (nd) {
+    Mat sub;
+    PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, nd, NULL, &Dm));
+    if (nrig) {
+      PetscCall(MatDenseGetSubMatrix(Dm, PETSC_DECIDE, PETSC_DECIDE, 0, nrig, &sub));
+      PetscCall(MatCopy(Phir, sub, SAME_NONZERO_PATTERN));
+      PetscCall(MatDenseRestoreSubMatrix(Dm, &sub));
+    }
+    if (nm) {
+      PetscCall(MatDenseGetSubMatrix(Dm, PETSC_DECIDE, PETSC_DECIDE, nrig, nd, &sub));
+      PetscCall(MatCopy(Ve, sub, SAME_NONZERO_PATTERN));
+      PetscCall(MatDenseRestoreSubMatrix(Dm, &sub));
+    }
+    PetscCall(CmsMatMatMult(red->M, Dm, MAT_INITIAL_MATRIX, &MDm));
+  }
+
+  /* the iteration contracts by at most q = |sigma| / (lambda_nm + |sigma|) per step; above 1/2
+     (more than about 50 steps) a second factorization with sigma' = -lambda_nm / 10 (q < 0.1)
+     costs less than the steps it saves (the shift stays above 1e-5 |sigma|, i.e. far above the
+     round-off of K's null space) */
+  fa = &f;
+  sa = sigma;
+  if (nm > 0 && red->cc_refactor) {
+    PetscReal lref = ee.lambda[nm - 1], q = PetscAbsReal(sigma) / (lref + PetscAbsReal(sigma));
+    PetscReal s2 = -PetscMax(0.1 * lref, 1e-5 * PetscAbsReal(sigma));
+    if (q > 0.5 && s2 > sigma) {
+      PetscCall(CmsProgress(comm, "cc: the shift %g is large against the retained eigenvalues (lambda_%" PetscInt_FMT " = %g): the flexibility iteration would contract by %.3f per step; K - sigma' M factored again with sigma' = %g", (double)sigma, nm, (double)lref, (double)q, (double)s2));
+      PetscCall(MatDuplicate(red->K, MAT_COPY_VALUES, &A2));
+      PetscCall(MatAXPY(A2, -s2, red->M, SAME_NONZERO_PATTERN));
+      PetscCall(CmsFactorCreate(A2, "factor_", red->nlag, timer, &f2));
+      f.nfactor += f2.nfactor;
+      f.factor_time += f2.factor_time;
+      fa = &f2;
+      sa = s2;
+    }
+  }
+
   /* residual inertia-relief attachment modes */
   PetscCall(CmsStagePush(timer, CMS_STAGE_CONSTRAINT));
   PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, nb, NULL, &F));
@@ -237,24 +291,23 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
     PetscCall(MatAssemblyBegin(F, MAT_FINAL_ASSEMBLY));
     PetscCall(MatAssemblyEnd(F, MAT_FINAL_ASSEMBLY));
   }
-  if (nrig) { /* F = P E = E - M Phir Phir[b,:]^T */
-    PetscCall(BoundaryRows(Phir, red->is_b, rstart, bstart, nb, &C));
-    PetscCall(CmsDenseAddProduct(F, 1.0, -1.0, MPhir, C));
+  if (nd) { /* F = Q E = E - M D D[b,:]^T */
+    PetscCall(BoundaryRows(Dm, red->is_b, rstart, bstart, nb, &C));
+    PetscCall(CmsDenseAddProduct(F, 1.0, -1.0, MDm, C));
     PetscCall(PetscFree(C));
   }
   PetscCall(MatDuplicate(F, MAT_DO_NOT_COPY_VALUES, &Y));
   PetscCall(MatDuplicate(F, MAT_DO_NOT_COPY_VALUES, &Ynew));
-  PetscCall(CmsFactorMatSolve(&f, F, Y, red->block_size, "attachment modes"));
-  PetscCall(ProjectOutRigid(Y, Phir, MPhir, nrig));
+  PetscCall(CmsFactorMatSolve(fa, F, Y, red->block_size, "attachment modes"));
+  PetscCall(ProjectOut(Y, Dm, MDm, nd));
   MY = NULL;
   {
-    PetscBool mechanism = PETSC_FALSE;
     for (its = 1; its <= 100; its++) {
       PetscReal ny, prev = diff;
       PetscCall(CmsMatMatMult(red->M, Y, MY ? MAT_REUSE_MATRIX : MAT_INITIAL_MATRIX, &MY));
-      PetscCall(MatAYPX(MY, -sigma, F, SAME_NONZERO_PATTERN)); /* MY <- F - sigma M Y */
-      PetscCall(CmsFactorMatSolve(&f, MY, Ynew, red->block_size, NULL));
-      PetscCall(ProjectOutRigid(Ynew, Phir, MPhir, nrig));
+      PetscCall(MatAYPX(MY, -sa, F, SAME_NONZERO_PATTERN)); /* MY <- F - sigma M Y */
+      PetscCall(CmsFactorMatSolve(fa, MY, Ynew, red->block_size, NULL));
+      PetscCall(ProjectOut(Ynew, Dm, MDm, nd));
       PetscCall(MatAXPY(Y, -1.0, Ynew, SAME_NONZERO_PATTERN));
       PetscCall(MatNorm(Y, NORM_FROBENIUS, &diff));
       PetscCall(MatNorm(Ynew, NORM_FROBENIUS, &ny));
@@ -268,27 +321,16 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
       }
     }
     if (mechanism || diff >= 1e-10) { /* release everything before reporting */
-      Mat *mats[] = {&Ve, &MY, &Y, &Ynew, &F, &Phir, &MPhir, &A};
-      PetscCall(ReleaseWork(&eig, 8, mats, &defl, ndefl, &f));
+      Mat *mats[] = {&Ve, &MY, &Y, &Ynew, &F, &Phir, &MPhir, &A, &Dm, &MDm, &A2};
+      PetscCall(ReleaseWork(&eig, 11, mats, &defl, ndefl, &f));
+      if (fa == &f2) PetscCall(CmsFactorDestroy(&f2));
       PetscCall(CmsStagePop(timer));
     }
-    PetscCheck(!mechanism, comm, PETSC_ERR_USER_INPUT, "cc: the part has zero-energy deformation modes besides its %" PetscInt_FMT " rigid-body modes (a mechanism, e.g. pieces joined by a single node or edge, or loose elements): the residual flexibility does not exist; fix the mesh, or declare the zero modes with -cms_max_rigid", nrig);
+    PetscCheck(!mechanism, comm, PETSC_ERR_USER_INPUT, MECHANISM_MSG, nrig);
     PetscCheck(diff < 1e-10, comm, PETSC_ERR_NOT_CONVERGED, "cc: the deflated flexibility iteration did not converge (relative change %g after %" PetscInt_FMT " iterations): the shift is too large for this part; lower -cms_shift_rel", (double)diff, its);
   }
-  red->attach_its = its;
+  red->attach_its = PetscMin(its, 100); /* its is 101 when the loop ran out */
   PetscCall(CmsProgress(comm, "attachment modes: flexibility converged in %" PetscInt_FMT " iterations (relative change %.1e)", its, (double)diff));
-  PetscCall(CmsStagePop(timer));
-
-  PetscCall(CmsStagePush(timer, CMS_STAGE_CONSTRAINT));
-
-  /* subtract the retained elastic modes' flexibility: Psi = Y - Phi_e Lambda_e^{-1} Phi_e[b,:]^T */
-  if (nm > 0) {
-    PetscCall(BoundaryRows(Ve, red->is_b, rstart, bstart, nb, &C));
-    for (PetscInt q = 0; q < nb; q++)
-      for (PetscInt r = 0; r < nm; r++) C[r + q * nm] /= ee.lambda[r];
-    PetscCall(CmsDenseAddProduct(Y, 1.0, -1.0, Ve, C));
-    PetscCall(PetscFree(C));
-  }
   PetscCall(CmsStagePop(timer));
 
   /* T = [Phi_r | Phi_e | Psi] */
@@ -313,8 +355,9 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
     }
   }
   {
-    Mat *mats[] = {&Ve, &MY, &Y, &Ynew, &F, &Phir, &MPhir, &A};
-    PetscCall(ReleaseWork(&eig, 8, mats, &defl, ndefl, &f));
+    Mat *mats[] = {&Ve, &MY, &Y, &Ynew, &F, &Phir, &MPhir, &A, &Dm, &MDm, &A2};
+    PetscCall(ReleaseWork(&eig, 11, mats, &defl, ndefl, &f));
+    if (fa == &f2) PetscCall(CmsFactorDestroy(&f2));
   }
   PetscFunctionReturn(0);
 }

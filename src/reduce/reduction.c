@@ -53,6 +53,7 @@ PetscErrorCode CmsReductionCreate(MPI_Comm comm, CmsReduction *red)
   r->dependent_tol  = 1e-10;
   r->ortho_cond     = 1e4;
   r->shift_rel      = 1e-8;
+  r->cc_refactor    = PETSC_TRUE;
   r->max_rigid      = 6;
   r->rigid_check_tol = 1e-8;
   r->check          = PETSC_FALSE; /* opt-in: see -cms_check */
@@ -124,6 +125,7 @@ PetscErrorCode CmsReductionSetFromOptions(CmsReduction red)
   PetscCall(PetscOptionsReal("-cms_dependent_tol", "Reduced-mass directions below this (relative, after diagonal scaling) are dependent and removed", NULL, red->dependent_tol, &red->dependent_tol, NULL));
   PetscCall(PetscOptionsReal("-cms_ortho_cond", "Orthonormalize in two passes on the full vectors (exact to round-off, O(n nr^2)) when the scaled reduced mass is worse conditioned than this", NULL, red->ortho_cond, &red->ortho_cond, NULL));
   PetscCall(PetscOptionsReal("-cms_shift_rel", "modal: shift sigma = -shift_rel * mean(diag K / diag M) of the factorization K - sigma M", NULL, red->shift_rel, &red->shift_rel, NULL));
+  PetscCall(PetscOptionsBool("-cms_cc_refactor", "cc: factor K - sigma' M once more (sigma' = -lambda_nm / 10) when the shift is large against the retained eigenvalues", NULL, red->cc_refactor, &red->cc_refactor, NULL));
   PetscCall(PetscOptionsReal("-cms_rigid_check_tol", "cc: a geometric rigid motion is accepted if ||K phi|| <= tol ||K|| ||phi||", NULL, red->rigid_check_tol, &red->rigid_check_tol, NULL));
   PetscCall(PetscOptionsReal("-cms_fmax", "Compute every normal mode below this frequency (Hz), counted by a Sturm sequence (one extra factorization); overrides -cms_nmodes", NULL, red->fmax, &red->fmax, NULL));
   PetscCall(PetscOptionsReal("-cms_residual_tol", "A normal mode whose relative eigensolver residual exceeds this fails the run (exit 3)", NULL, red->resid_tol, &red->resid_tol, NULL));
