@@ -180,6 +180,13 @@ def read_dofmap(path):
             "xyz": a[:, 3:6], "boundary": a[:, 6].astype(int)}
 
 
+def subspace_sine(A, B):
+    """sin of the largest principal angle between the spans of the rows (modes) of A and B."""
+    qa, _ = np.linalg.qr(np.asarray(A, float).T)
+    qb, _ = np.linalg.qr(np.asarray(B, float).T)
+    return float(np.linalg.norm(qa - qb @ (qb.T @ qa), 2))
+
+
 def run(args, ranks=1, matrices=False, expect_rc=0, quiet=False):
     """Run `mpiexec -n ranks flexcms args... -output <tmp>/out.h5` in a fresh temporary directory.
     Returns a Result with the file read (if it exists). Raises RunError if the exit code is not

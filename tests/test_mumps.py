@@ -34,13 +34,6 @@ CASES = {
 }
 
 
-def subspace_sine(A, B):
-    """sin of the largest principal angle between the spans of the rows (modes) of A and B."""
-    qa, _ = np.linalg.qr(np.asarray(A, float).T)
-    qb, _ = np.linalg.qr(np.asarray(B, float).T)
-    return float(np.linalg.norm(qa - qb @ (qb.T @ qa), 2))
-
-
 def eigen_diff(a, b):
     a, b = np.asarray(a, float), np.asarray(b, float)
     scale = max(np.max(np.abs(a)), 1e-300)
@@ -60,7 +53,7 @@ def main():
             c.equal(f"{name}, {np_} rank(s): number of modes", len(eigenvalues(d)), len(eigenvalues(p)))
             c.less(f"{name}, {np_} rank(s): eigenvalues direct vs petsc (rel., elastic scale)", eigen_diff(eigenvalues(p), eigenvalues(d)), 1e-10,
                    "the same factorization and operator, different rounding order")
-            c.less(f"{name}, {np_} rank(s): mode subspaces direct vs petsc, sine of the largest principal angle", subspace_sine(p["/modes/shapes"], d["/modes/shapes"]), 1e-8,
+            c.less(f"{name}, {np_} rank(s): mode subspaces direct vs petsc, sine of the largest principal angle", fr.subspace_sine(p["/modes/shapes"], d["/modes/shapes"]), 1e-8,
                    "basis-independent (degenerate pairs may rotate)")
 
     ref = fr.run([*CASES["cb, 2 RBE2 spiders"]], ranks=1, quiet=True)

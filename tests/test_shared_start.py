@@ -21,12 +21,6 @@ def cb(*extra, spider="end_a,end_b"):
             "-cms_method", "cb", "-cms_nmodes", 10, *extra]
 
 
-def subspace_sine(A, B):
-    qa, _ = np.linalg.qr(np.asarray(A, float).T)
-    qb, _ = np.linalg.qr(np.asarray(B, float).T)
-    return float(np.linalg.norm(qa - qb @ (qb.T @ qa), 2))
-
-
 def rel(a, b):
     a, b = np.asarray(a, float), np.asarray(b, float)
     return float(np.max(np.abs(a - b)) / max(np.max(np.abs(a)), 1e-300))
@@ -51,7 +45,7 @@ def main():
         c.less(f"{np_} rank(s): fixed-boundary and final eigenvalues, shared vs own start solve",
                max(rel(lam_o, lam_s), rel(o["/modes/eigenvalue"], s["/modes/eigenvalue"])), 1e-10,
                "the same start block and Krylov space; only the rounding of S X0 differs")
-        c.less(f"{np_} rank(s): mode subspaces, sine of the largest principal angle", subspace_sine(o["/modes/shapes"], s["/modes/shapes"]), 1e-8,
+        c.less(f"{np_} rank(s): mode subspaces, sine of the largest principal angle", fr.subspace_sine(o["/modes/shapes"], s["/modes/shapes"]), 1e-8,
                "basis-independent")
         c.less(f"{np_} rank(s): reduced stiffness and mass (constraint modes included)",
                max(rel(o["/reduced/stiffness"], s["/reduced/stiffness"]), rel(o["/reduced/mass"], s["/reduced/mass"])), 1e-10, "")
