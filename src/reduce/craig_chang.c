@@ -95,18 +95,18 @@ PetscErrorCode CmsReductionRigidModes(CmsReduction red, Mat *Phir, PetscInt *nri
 
 #define MECHANISM_MSG "cc: the part has zero-energy deformation modes besides its %" PetscInt_FMT " rigid-body modes (a mechanism, e.g. pieces joined by a single node or edge, or loose elements): the residual flexibility does not exist; fix the mesh, or declare the zero modes with -cms_max_rigid"
 
-/* Y <- Y - Phir (M Phir)^T Y: remove the components along the M-orthonormal columns of Phir. */
-static PetscErrorCode ProjectOut(Mat Y, Mat Phir, Mat MPhir, PetscInt nrig)
+/* Y <- Y - D (M D)^T Y: remove the components along the M-orthonormal columns of D. */
+static PetscErrorCode ProjectOut(Mat Y, Mat D, Mat MD, PetscInt nd)
 {
   PetscReal *G;
   PetscInt   nb;
 
   PetscFunctionBeginUser;
-  if (!nrig) PetscFunctionReturn(0);
+  if (!nd) PetscFunctionReturn(0);
   PetscCall(MatGetSize(Y, NULL, &nb));
-  PetscCall(PetscMalloc1(nrig * nb, &G));
-  PetscCall(CmsDenseLocalGram(MPhir, Y, G));
-  PetscCall(CmsDenseAddProduct(Y, 1.0, -1.0, Phir, G));
+  PetscCall(PetscMalloc1(nd * nb, &G));
+  PetscCall(CmsDenseLocalGram(MD, Y, G));
+  PetscCall(CmsDenseAddProduct(Y, 1.0, -1.0, D, G));
   PetscCall(PetscFree(G));
   PetscFunctionReturn(0);
 }
@@ -148,7 +148,7 @@ static PetscErrorCode ReleaseWork(CmsEigenResult *eig, PetscInt nmat, Mat *mats[
 static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
 {
   MPI_Comm       comm = red->comm;
-  Mat            A, Phir = NULL, MPhir = NULL, F, Y, Ynew, MY, Dm = NULL, MDm = NULL, A2 = NULL;
+  Mat            A, Phir = NULL, F, Y, Ynew, MY, Dm = NULL, MDm = NULL, A2 = NULL;
   CmsFactor      f, f2, *fa;
   PetscBool      mechanism = PETSC_FALSE;
   CmsEigenResult eig, ee = {0};
@@ -177,7 +177,6 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   PetscCall(CmsReductionModesBelowFmax(red, red->K, red->M, nrig, &nm));
   PetscCheck(nm + nrig + nb <= N, comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " + %" PetscInt_FMT " rigid + %" PetscInt_FMT " boundary DOF exceed the %" PetscInt_FMT " free DOF", nm, nrig, nb, N);
   if (nrig) {
-    PetscCall(CmsMatMatMult(red->M, Phir, MAT_INITIAL_MATRIX, &MPhir));
     ndefl = nrig;
     PetscCall(CmsDenseColumnsToVecs(Phir, nrig, &defl));
   }
@@ -211,9 +210,7 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
     PetscCall(MatDenseRestoreSubMatrix(eig.V, &src));
     PetscCall(MatDenseRestoreSubMatrix(P2, &sub));
     PetscCall(MatDestroy(&Phir));
-    PetscCall(MatDestroy(&MPhir));
     Phir = P2;
-    PetscCall(CmsMatMatMult(red->M, Phir, MAT_INITIAL_MATRIX, &MPhir));
     PetscCall(CmsProgress(comm, "cc: %" PetscInt_FMT " declared zero-energy (mechanism) mode(s) join the %" PetscInt_FMT " rigid-body modes", nz, nrig));
     nrig += nz;
   }
@@ -235,8 +232,8 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   /* an undeclared zero mode among the retained ones: a mechanism (the flexibility does not exist) */
   if (nm > 0 && ee.lambda[0] <= PetscMax(red->rigid_tol * red->rigid_tol * ee.lambda[nm - 1], 1e-6 * PetscAbsReal(sigma))) mechanism = PETSC_TRUE;
   if (mechanism) {
-    Mat *mats[] = {&Ve, &Phir, &MPhir, &A};
-    PetscCall(ReleaseWork(&eig, 4, mats, &defl, ndefl, &f));
+    Mat *mats[] = {&Ve, &Phir, &A};
+    PetscCall(ReleaseWork(&eig, 3, mats, &defl, ndefl, &f));
   }
   PetscCheck(!mechanism, comm, PETSC_ERR_USER_INPUT, MECHANISM_MSG, nrig);
 
@@ -321,8 +318,8 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
       }
     }
     if (mechanism || diff >= 1e-10) { /* release everything before reporting */
-      Mat *mats[] = {&Ve, &MY, &Y, &Ynew, &F, &Phir, &MPhir, &A, &Dm, &MDm, &A2};
-      PetscCall(ReleaseWork(&eig, 11, mats, &defl, ndefl, &f));
+      Mat *mats[] = {&Ve, &MY, &Y, &Ynew, &F, &Phir, &A, &Dm, &MDm, &A2};
+      PetscCall(ReleaseWork(&eig, 10, mats, &defl, ndefl, &f));
       if (fa == &f2) PetscCall(CmsFactorDestroy(&f2));
       PetscCall(CmsStagePop(timer));
     }
@@ -355,8 +352,8 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
     }
   }
   {
-    Mat *mats[] = {&Ve, &MY, &Y, &Ynew, &F, &Phir, &MPhir, &A, &Dm, &MDm, &A2};
-    PetscCall(ReleaseWork(&eig, 11, mats, &defl, ndefl, &f));
+    Mat *mats[] = {&Ve, &MY, &Y, &Ynew, &F, &Phir, &A, &Dm, &MDm, &A2};
+    PetscCall(ReleaseWork(&eig, 10, mats, &defl, ndefl, &f));
     if (fa == &f2) PetscCall(CmsFactorDestroy(&f2));
   }
   PetscFunctionReturn(0);
