@@ -58,6 +58,9 @@ def main():
             data = f.read()
         with open(bad_mesh, "wb") as f:
             f.write(data[: len(data) // 2])
+        bad_yml = os.path.join(tmp, "bad.yml")
+        with open(bad_yml, "w") as f:
+            f.write("cms:\n  nmodes: four\n")
         cases = [
             ("missing mesh file", ["-mesh", os.path.join(tmp, "nope.msh")] + MAT, 2, "nope.msh"),
             ("no -mesh", MAT, 2, "-mesh"),
@@ -82,6 +85,11 @@ def main():
             ("more modes than DOF", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "100000"] + MAT, 2, "100000"),
             ("negative mode count", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "-3"] + MAT, 2, "-3"),
             ("misspelled option, strict", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodse", "4", "-cms_strict_options"] + MAT, 2, "cms_nmodse"),
+            # option values of the wrong type: PETSc names the value only; flexcms names the option
+            ("non-integer option value", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "2.5"] + MAT, 2, "option -cms_nmodes 2.5: not an integer"),
+            ("non-numeric option value", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_shift_rel", "x1"] + MAT, 2, "option -cms_shift_rel x1: not a number"),
+            ("non-boolean option value", ["-mesh", BAR, "-interface", "end_a", "-cms_method", "cc", "-cms_cc_refactor", "maybe"] + MAT, 2, "option -cms_cc_refactor maybe: not a boolean"),
+            ("non-integer value in an options file", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-options_file", bad_yml] + MAT, 2, "option -cms_nmodes four: not an integer"),
             # spiders
             ("spider on an unknown group", ["-mesh", BAR, "-spider", "end_c", "-interface", "end_a"] + MAT, 2, "end_c"),
             ("spider on an empty group", ["-mesh", SPG, "-spider", "far", "-interface", "far"] + MAT, 2, 'spider group "far" has no node'),

@@ -23,6 +23,38 @@ static PetscBool cms_traceback = PETSC_FALSE;
 
 /* Concise error messages: the first message of an error, without PETSc's traceback (unless
    -cms_traceback). */
+/* PETSc's messages for an option value of the wrong type name the value, not the option: find
+   the options given that value (on the command line or in an options file) and name them in
+   out, e.g. "option -cms_nmodes abc: not an integer". Empty out when mess is not one of them. */
+static void OptionValueCulprit(const char *mess, char *out, size_t len)
+{
+  static const struct {
+    const char *pre, *post, *what;
+  } pat[] = {
+    {"Input string ", " has no integer value", "not an integer"},
+    {"Input string ", " has no numeric value", "not a number"},
+    {"Unknown logical value: ", NULL, "not a boolean (true or false)"},
+  };
+  out[0] = 0;
+  for (size_t k = 0; k < sizeof(pat) / sizeof(pat[0]) && !out[0]; k++) {
+    char        value[256], *all = NULL, *save = NULL, *prev = NULL;
+    size_t      lp = strlen(pat[k].pre), lv, used = 0;
+    const char *end;
+    if (strncmp(mess, pat[k].pre, lp)) continue;
+    end = pat[k].post ? strstr(mess + lp, pat[k].post) : mess + strlen(mess);
+    if (!end) continue;
+    lv = (size_t)(end - (mess + lp));
+    if (lv == 0 || lv >= sizeof(value)) continue;
+    memcpy(value, mess + lp, lv);
+    value[lv] = 0;
+    if (PetscOptionsGetAll(NULL, &all) || !all) continue;
+    for (char *tok = strtok_r(all, " ", &save); tok; prev = tok, tok = strtok_r(NULL, " ", &save))
+      if (prev && prev[0] == '-' && !strcmp(tok, value) && used + strlen(prev) + lv + 4 < len) used += (size_t)snprintf(out + used, len - used, "%s%s %s", used ? ", " : "option ", prev, value);
+    if (used) snprintf(out + used, len - used, ": %s", pat[k].what);
+    (void)PetscFree(all);
+  }
+}
+
 static PetscErrorCode CmsErrorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n, PetscErrorType p, const char *mess, void *ctx)
 {
   PetscMPIInt rank = 0, size = 1;
@@ -35,7 +67,10 @@ static PetscErrorCode CmsErrorHandler(MPI_Comm comm, int line, const char *fun, 
     char prefix[32] = "";
     if (size > 1) snprintf(prefix, sizeof(prefix), "[%d] ", (int)rank);
     /* one write per message so that ranks do not interleave within a line */
-    if (mess && mess[0]) fprintf(stderr, "%sflexcms: error: %s\n", prefix, mess);
+    char culprit[512] = "";
+    if (mess && mess[0]) OptionValueCulprit(mess, culprit, sizeof(culprit));
+    if (culprit[0]) fprintf(stderr, "%sflexcms: error: %s (%s)\n", prefix, culprit, mess);
+    else if (mess && mess[0]) fprintf(stderr, "%sflexcms: error: %s\n", prefix, mess);
     else fprintf(stderr, "%sflexcms: error %d in %s() at %s:%d\n", prefix, (int)n, fun, file, line);
   }
   fflush(stderr);
