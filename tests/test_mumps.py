@@ -12,8 +12,9 @@ directly, distributed right-hand sides and solution) against PETSc's MATSOLVERMU
    the pattern gathered on rank 0) gives the same eigenvalues on 1 and 2 ranks;
  - the SLEPc eigensolver through the direct interface (a PCSHELL around it) gives the same
    eigenvalues;
- - bad input: a MUMPS control the interface sets itself (-factor_mat_mumps_icntl_18) and an
-   unknown -cms_mumps_interface value are errors naming the option (exit 2); MUMPS' memory
+ - bad input: a MUMPS control the interface sets itself (-factor_mat_mumps_icntl_18), a
+   non-integer ICNTL, a non-numeric CNTL and an unknown -cms_mumps_interface value are errors
+   naming the option (exit 2); MUMPS' memory
    limited below what it needs (-factor_mat_mumps_icntl_23 1) is a clear error, no file.
 Singular models (mechanisms, the RBE3 inertia check) go through the default, direct interface in
 test_bad_input."""
@@ -83,6 +84,11 @@ def main():
     c.true("MUMPS limited to 1 MB (-factor_mat_mumps_icntl_23 1): an error naming MUMPS' memory and the option",
            bad.rc != 0 and "MUMPS" in out and "icntl_23" in out, f"exit {bad.rc}: {out.strip()[:200]}")
     c.true("MUMPS limited to 1 MB: no result file", "/modes/shapes" not in bad, "")
+    for opt, val in (("-factor_mat_mumps_icntl_14", "2.5"), ("-factor_mat_mumps_cntl_1", "abc")):
+        bad = fr.run([*CASES["cb, 2 RBE2 spiders"], opt, val], ranks=2, quiet=True, expect_rc=None)
+        out = bad.stderr + bad.stdout
+        c.equal(f"{opt} {val} (not a number of the control's type): exit code", bad.rc, 2)
+        c.true(f"{opt} {val}: the message names the option", f"{opt} {val}" in out, out.strip()[:200])
     bad = fr.run([*CASES["cb, 2 RBE2 spiders"], "-cms_mumps_interface", "pardiso"], ranks=1, quiet=True, expect_rc=None)
     c.true("-cms_mumps_interface pardiso: an error", bad.rc != 0, f"exit {bad.rc}")
     c.true("-cms_mumps_interface pardiso: the message names the option", "cms_mumps_interface" in bad.stderr + bad.stdout, (bad.stderr + bad.stdout).strip()[:200])
