@@ -133,6 +133,32 @@ static PetscErrorCode BoundaryRows(Mat V, IS is_b, PetscInt rstart, PetscInt bst
   PetscFunctionReturn(0);
 }
 
+/* out = [parts[0] parts[1] ...] (dense, n local rows of N; NULL parts and parts without columns
+   skipped). */
+static PetscErrorCode ConcatColumns(MPI_Comm comm, PetscInt n, PetscInt N, PetscInt np, Mat parts[], Mat *out)
+{
+  PetscInt nc = 0, off = 0;
+
+  PetscFunctionBeginUser;
+  for (PetscInt p = 0; p < np; p++) {
+    PetscInt c = 0;
+    if (parts[p]) PetscCall(MatGetSize(parts[p], NULL, &c));
+    nc += c;
+  }
+  PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, nc, NULL, out));
+  for (PetscInt p = 0; p < np; p++) {
+    PetscInt c = 0;
+    Mat      sub;
+    if (parts[p]) PetscCall(MatGetSize(parts[p], NULL, &c));
+    if (!c) continue;
+    PetscCall(MatDenseGetSubMatrix(*out, PETSC_DECIDE, PETSC_DECIDE, off, off + c, &sub));
+    PetscCall(MatCopy(parts[p], sub, SAME_NONZERO_PATTERN));
+    PetscCall(MatDenseRestoreSubMatrix(*out, &sub));
+    off += c;
+  }
+  PetscFunctionReturn(0);
+}
+
 /* The work objects of BuildCC, released on success and on the error paths alike. */
 static PetscErrorCode ReleaseWork(CmsEigenResult *eig, PetscInt nmat, Mat *mats[], Vec **defl, PetscInt ndefl, CmsFactor *f)
 {
@@ -148,15 +174,15 @@ static PetscErrorCode ReleaseWork(CmsEigenResult *eig, PetscInt nmat, Mat *mats[
 static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
 {
   MPI_Comm       comm = red->comm;
-  Mat            A, Phir = NULL, F, Y, Ynew, MY, Dm = NULL, MDm = NULL, A2 = NULL;
-  CmsFactor      f, f2, *fa;
+  Mat            A, Phir = NULL, F, Y, Ynew, MY, Dm = NULL, MDm = NULL;
+  CmsFactor      f;
   PetscBool      mechanism = PETSC_FALSE;
   CmsEigenResult eig, ee = {0};
   Vec           *defl = NULL;
   Mat            Ve   = NULL;
   PetscInt       extra, nz = 0, ndefl = 0, nd;
   PetscInt       N, n, nm = red->nmodes, nb, nbl, nrig, rstart, bstart = 0, its;
-  PetscReal      sigma, sa, *C, diff = 0;
+  PetscReal      sigma, *C, diff = 0;
 
   PetscFunctionBeginUser;
   PetscCall(MatGetSize(red->K, &N, NULL));
@@ -197,18 +223,10 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
     while (nz < extra && eig.lambda[nz] <= thr) nz++;
   }
   if (nz) { /* Phir <- [Phir, mechanism modes] */
-    Mat P2, sub, src;
-    PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, nrig + nz, NULL, &P2));
-    if (nrig) {
-      PetscCall(MatDenseGetSubMatrix(P2, PETSC_DECIDE, PETSC_DECIDE, 0, nrig, &sub));
-      PetscCall(MatCopy(Phir, sub, SAME_NONZERO_PATTERN));
-      PetscCall(MatDenseRestoreSubMatrix(P2, &sub));
-    }
-    PetscCall(MatDenseGetSubMatrix(P2, PETSC_DECIDE, PETSC_DECIDE, nrig, nrig + nz, &sub));
-    PetscCall(MatDenseGetSubMatrix(eig.V, PETSC_DECIDE, PETSC_DECIDE, 0, nz, &src));
-    PetscCall(MatCopy(src, sub, SAME_NONZERO_PATTERN));
-    PetscCall(MatDenseRestoreSubMatrix(eig.V, &src));
-    PetscCall(MatDenseRestoreSubMatrix(P2, &sub));
+    Mat parts[2] = {Phir, NULL}, P2;
+    PetscCall(MatDenseGetSubMatrix(eig.V, PETSC_DECIDE, PETSC_DECIDE, 0, nz, &parts[1]));
+    PetscCall(ConcatColumns(comm, n, N, 2, parts, &P2));
+    PetscCall(MatDenseRestoreSubMatrix(eig.V, &parts[1]));
     PetscCall(MatDestroy(&Phir));
     Phir = P2;
     PetscCall(CmsProgress(comm, "cc: %" PetscInt_FMT " declared zero-energy (mechanism) mode(s) join the %" PetscInt_FMT " rigid-body modes", nz, nrig));
@@ -217,9 +235,8 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   /* the nm elastic free-interface modes follow the zero ones */
   if (nm > 0) {
     Mat src;
-    PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, nm, NULL, &Ve));
     PetscCall(MatDenseGetSubMatrix(eig.V, PETSC_DECIDE, PETSC_DECIDE, nz, nz + nm, &src));
-    PetscCall(MatCopy(src, Ve, SAME_NONZERO_PATTERN));
+    PetscCall(ConcatColumns(comm, n, N, 1, &src, &Ve));
     PetscCall(MatDenseRestoreSubMatrix(eig.V, &src));
     ee.V      = Ve;
     ee.lambda = eig.lambda + nz;
@@ -240,39 +257,33 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   /* D = [Phi_r Phi_e], M D */
   nd = nrig + nm;
   if (nd) {
-    Mat sub;
-    PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, nd, NULL, &Dm));
-    if (nrig) {
-      PetscCall(MatDenseGetSubMatrix(Dm, PETSC_DECIDE, PETSC_DECIDE, 0, nrig, &sub));
-      PetscCall(MatCopy(Phir, sub, SAME_NONZERO_PATTERN));
-      PetscCall(MatDenseRestoreSubMatrix(Dm, &sub));
-    }
-    if (nm) {
-      PetscCall(MatDenseGetSubMatrix(Dm, PETSC_DECIDE, PETSC_DECIDE, nrig, nd, &sub));
-      PetscCall(MatCopy(Ve, sub, SAME_NONZERO_PATTERN));
-      PetscCall(MatDenseRestoreSubMatrix(Dm, &sub));
-    }
+    Mat parts[2] = {Phir, Ve};
+    PetscCall(ConcatColumns(comm, n, N, 2, parts, &Dm));
     PetscCall(CmsMatMatMult(red->M, Dm, MAT_INITIAL_MATRIX, &MDm));
   }
 
   /* the iteration contracts by at most q = |sigma| / (lambda_nm + |sigma|) per step; above 1/2
      (more than about 50 steps) a second factorization with sigma' = -lambda_nm / 10 (q < 0.1)
      costs less than the steps it saves (the shift stays above 1e-5 |sigma|, i.e. far above the
-     round-off of K's null space) */
-  fa = &f;
-  sa = sigma;
+     round-off of K's null space). It replaces the first one, which the eigensolver is done with
+     (and SLEPc's kept EPS with it), so that the two factors are never held at once; the
+     attachment iteration uses sigma' from here on. */
   if (nm > 0 && red->cc_refactor) {
     PetscReal lref = ee.lambda[nm - 1], q = PetscAbsReal(sigma) / (lref + PetscAbsReal(sigma));
     PetscReal s2 = -PetscMax(0.1 * lref, 1e-5 * PetscAbsReal(sigma));
     if (q > 0.5 && s2 > sigma) {
+      PetscInt       nf = f.nfactor;
+      PetscLogDouble tf = f.factor_time;
       PetscCall(CmsProgress(comm, "cc: the shift %g is large against the retained eigenvalues (lambda_%" PetscInt_FMT " = %g): the flexibility iteration would contract by %.3f per step; K - sigma' M factored again with sigma' = %g", (double)sigma, nm, (double)lref, (double)q, (double)s2));
-      PetscCall(MatDuplicate(red->K, MAT_COPY_VALUES, &A2));
-      PetscCall(MatAXPY(A2, -s2, red->M, SAME_NONZERO_PATTERN));
-      PetscCall(CmsFactorCreate(A2, "factor_", red->nlag, timer, &f2));
-      f.nfactor += f2.nfactor;
-      f.factor_time += f2.factor_time;
-      fa = &f2;
-      sa = s2;
+      PetscCall(EPSDestroy(&eig.eps));
+      PetscCall(CmsFactorDestroy(&f));
+      PetscCall(MatDestroy(&A));
+      PetscCall(MatDuplicate(red->K, MAT_COPY_VALUES, &A));
+      PetscCall(MatAXPY(A, -s2, red->M, SAME_NONZERO_PATTERN));
+      PetscCall(CmsFactorCreate(A, "factor_", red->nlag, timer, &f));
+      f.nfactor += nf;
+      f.factor_time += tf;
+      sigma = s2;
     }
   }
 
@@ -295,15 +306,15 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   }
   PetscCall(MatDuplicate(F, MAT_DO_NOT_COPY_VALUES, &Y));
   PetscCall(MatDuplicate(F, MAT_DO_NOT_COPY_VALUES, &Ynew));
-  PetscCall(CmsFactorMatSolve(fa, F, Y, red->block_size, "attachment modes"));
+  PetscCall(CmsFactorMatSolve(&f, F, Y, red->block_size, "attachment modes"));
   PetscCall(ProjectOut(Y, Dm, MDm, nd));
   MY = NULL;
   {
     for (its = 1; its <= 100; its++) {
       PetscReal ny, prev = diff;
       PetscCall(CmsMatMatMult(red->M, Y, MY ? MAT_REUSE_MATRIX : MAT_INITIAL_MATRIX, &MY));
-      PetscCall(MatAYPX(MY, -sa, F, SAME_NONZERO_PATTERN)); /* MY <- F - sigma M Y */
-      PetscCall(CmsFactorMatSolve(fa, MY, Ynew, red->block_size, NULL));
+      PetscCall(MatAYPX(MY, -sigma, F, SAME_NONZERO_PATTERN)); /* MY <- F - sigma M Y */
+      PetscCall(CmsFactorMatSolve(&f, MY, Ynew, red->block_size, NULL));
       PetscCall(ProjectOut(Ynew, Dm, MDm, nd));
       PetscCall(MatAXPY(Y, -1.0, Ynew, SAME_NONZERO_PATTERN));
       PetscCall(MatNorm(Y, NORM_FROBENIUS, &diff));
@@ -318,9 +329,8 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
       }
     }
     if (mechanism || diff >= 1e-10) { /* release everything before reporting */
-      Mat *mats[] = {&Ve, &MY, &Y, &Ynew, &F, &Phir, &A, &Dm, &MDm, &A2};
-      PetscCall(ReleaseWork(&eig, 10, mats, &defl, ndefl, &f));
-      if (fa == &f2) PetscCall(CmsFactorDestroy(&f2));
+      Mat *mats[] = {&Ve, &MY, &Y, &Ynew, &F, &Phir, &A, &Dm, &MDm};
+      PetscCall(ReleaseWork(&eig, 9, mats, &defl, ndefl, &f));
       PetscCall(CmsStagePop(timer));
     }
     PetscCheck(!mechanism, comm, PETSC_ERR_USER_INPUT, MECHANISM_MSG, nrig);
@@ -334,27 +344,14 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   PetscCall(CmsReductionRecordRaw(red, nb, nrig + nm + nb, nrig, nm > 0 ? &ee : NULL, &f));
   for (PetscInt j = 0; j < red->nr; j++) red->raw_kind[j] = j < nrig ? CMS_RAW_RIGID : (j < nrig + nm ? CMS_RAW_NORMAL : CMS_RAW_ATTACHMENT);
   PetscCall(MatDestroy(&red->T));
-  PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, red->nr, NULL, &red->T));
-  PetscCall(PetscObjectSetName((PetscObject)red->T, "cms_basis"));
   {
     Mat parts[3] = {Phir, Ve, Y};
-    PetscInt off = 0;
-    for (PetscInt p = 0; p < 3; p++) {
-      PetscInt nc;
-      Mat      sub;
-      if (!parts[p]) continue;
-      PetscCall(MatGetSize(parts[p], NULL, &nc));
-      if (!nc) continue;
-      PetscCall(MatDenseGetSubMatrix(red->T, PETSC_DECIDE, PETSC_DECIDE, off, off + nc, &sub));
-      PetscCall(MatCopy(parts[p], sub, SAME_NONZERO_PATTERN));
-      PetscCall(MatDenseRestoreSubMatrix(red->T, &sub));
-      off += nc;
-    }
+    PetscCall(ConcatColumns(comm, n, N, 3, parts, &red->T));
   }
+  PetscCall(PetscObjectSetName((PetscObject)red->T, "cms_basis"));
   {
-    Mat *mats[] = {&Ve, &MY, &Y, &Ynew, &F, &Phir, &A, &Dm, &MDm, &A2};
-    PetscCall(ReleaseWork(&eig, 10, mats, &defl, ndefl, &f));
-    if (fa == &f2) PetscCall(CmsFactorDestroy(&f2));
+    Mat *mats[] = {&Ve, &MY, &Y, &Ynew, &F, &Phir, &A, &Dm, &MDm};
+    PetscCall(ReleaseWork(&eig, 9, mats, &defl, ndefl, &f));
   }
   PetscFunctionReturn(0);
 }
