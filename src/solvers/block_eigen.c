@@ -176,6 +176,7 @@ static PetscErrorCode StartFill(Mat X)
 typedef struct {
   PetscInt  b, ncv, maxit;
   PetscReal tol, purify_tol;
+  PetscBool start_shared; /* CmsEigenBlockStart hands out the start block (-<prefix>block_start_shared) */
 } BlockOpts;
 
 static PetscErrorCode GetOptions(const char prefix[], PetscInt nev, PetscInt room, BlockOpts *o)
@@ -202,6 +203,9 @@ static PetscErrorCode GetOptions(const char prefix[], PetscInt nev, PetscInt roo
   PetscCheck(o->tol > 0 && o->tol < 1, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "%s %g: must be in (0, 1)", opt, (double)o->tol);
   PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%sblock_max_it", prefix));
   PetscCall(PetscOptionsGetInt(NULL, NULL, opt, &o->maxit, &flg));
+  o->start_shared = PETSC_TRUE;
+  PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%sblock_start_shared", prefix));
+  PetscCall(PetscOptionsGetBool(NULL, NULL, opt, &o->start_shared, &flg));
   o->b = PetscMin(o->b, room);
   if (!o->ncv) o->ncv = 2 * nev + 9 * o->b;
   o->ncv = PetscMin(PetscMax(o->ncv, nev + 2 * o->b), room);
@@ -269,23 +273,18 @@ static PetscErrorCode RitzFinish(CmsFactor *f, PetscReal sigma, Mat X, Mat MX, c
 
 PetscErrorCode CmsEigenBlockStart(CmsFactor *f, Mat B, PetscInt nev, const char prefix[], Mat *X)
 {
-  PetscBool block, shared = PETSC_TRUE;
+  PetscBool block;
   PetscInt  n, N;
   BlockOpts o;
 
   PetscFunctionBeginUser;
   *X = NULL;
   PetscCall(CmsEigenSolverIsBlock(prefix, &block));
-  {
-    char opt[128];
-    PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%sblock_start_shared", prefix));
-    PetscCall(PetscOptionsGetBool(NULL, NULL, opt, &shared, NULL));
-  }
-  if (!block || !shared || f->nlag || nev <= 0) PetscFunctionReturn(0);
   PetscCall(MatGetSize(B, &N, NULL));
-  if (nev > N) PetscFunctionReturn(0); /* CmsEigenSolveBlock reports it */
-  PetscCall(MatGetLocalSize(B, &n, NULL));
+  if (!block || f->nlag || nev <= 0 || nev > N) PetscFunctionReturn(0); /* nev > N: CmsEigenSolveBlock reports it */
   PetscCall(GetOptions(prefix, nev, N, &o));
+  if (!o.start_shared) PetscFunctionReturn(0);
+  PetscCall(MatGetLocalSize(B, &n, NULL));
   PetscCall(MatCreateDense(PetscObjectComm((PetscObject)B), n, PETSC_DECIDE, N, o.b, NULL, X));
   PetscCall(StartFill(*X));
   PetscFunctionReturn(0);
