@@ -21,8 +21,6 @@ static const char help[] = "flexcms: Craig-Bampton and modal reduction of solid 
 
 static PetscBool cms_traceback = PETSC_FALSE;
 
-/* Concise error messages: the first message of an error, without PETSc's traceback (unless
-   -cms_traceback). */
 /* PETSc's messages for an option value of the wrong type name the value, not the option: find
    the options given that value (on the command line or in an options file) and name them in
    out, e.g. "option -cms_nmodes abc: not an integer". Empty out when mess is not one of them. */
@@ -55,6 +53,8 @@ static void OptionValueCulprit(const char *mess, char *out, size_t len)
   }
 }
 
+/* Concise error messages: the first message of an error, without PETSc's traceback (unless
+   -cms_traceback). */
 static PetscErrorCode CmsErrorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n, PetscErrorType p, const char *mess, void *ctx)
 {
   PetscMPIInt rank = 0, size = 1;
