@@ -1,7 +1,10 @@
 /* CmsMatMatMult (sparse x dense, chunked row-major kernel) against PETSc's MatMatMult and against
    column-by-column MatMult, on a random distributed sparse matrix with couplings across ranks and
-   column counts around the chunk size; with -mesh, also on the assembled K and M of a mesh, with
-   the times of both products printed (-spmm_ncols, -spmm_repeat): a benchmark, not asserted. */
+   column counts around the chunk size; on a random matrix of alpha I_3 node blocks mixed with
+   what must not take the node-block path (nodes of 1, 2 and 6 DOF, a full 6 x 6 block, perturbed
+   blocks, stored zeros), also after its values change; with -mesh, also on the assembled K and M
+   of a mesh (M entirely node blocks, K none), with the times of both products printed
+   (-spmm_ncols, -spmm_repeat): a benchmark, not asserted. */
 #include "flexcms.h"
 
 static PetscErrorCode RandomAIJ(PetscInt N, Mat *A)
@@ -26,6 +29,67 @@ static PetscErrorCode RandomAIJ(PetscInt N, Mat *A)
   PetscCall(MatAssemblyBegin(*A, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(*A, MAT_FINAL_ASSEMBLY));
   PetscCall(PetscRandomDestroy(&r));
+  PetscFunctionReturn(0);
+}
+
+/* Nodes of 3 DOF (mostly), 2, 1 and 6 DOF; node a coupled to a, a +- 1, a +- 4, a + N/2 by
+   alpha_ab times the identity on their common components; every 6-DOF node gets a full random
+   6 x 6 block on itself, every 11th node a perturbed self block; blocks stored in full with zeros
+   off their diagonal as assembled, those of every 7th node only on their diagonal. Rows of nodes with 3 DOF whose neighbours all have 3 DOF are the
+   alpha I_3 rows; the others must be found not to be. */
+static PetscErrorCode RandomKron(PetscInt nnode, Mat *A)
+{
+  PetscInt   *dof, *first, N = 0, rs, re;
+  PetscRandom r;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc2(nnode, &dof, nnode + 1, &first));
+  for (PetscInt a = 0; a < nnode; a++) {
+    dof[a]   = (a % 37 == 5) ? 2 : (a % 41 == 3) ? 1 : (a % 43 == 7) ? 6 : 3;
+    first[a] = N;
+    N += dof[a];
+  }
+  first[nnode] = N;
+  PetscCall(PetscRandomCreate(PETSC_COMM_SELF, &r));
+  PetscCall(MatCreateAIJ(PETSC_COMM_WORLD, PETSC_DECIDE, PETSC_DECIDE, N, N, 40, NULL, 40, NULL, A));
+  PetscCall(MatSetOption(*A, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_FALSE));
+  PetscCall(MatGetOwnershipRange(*A, &rs, &re));
+  for (PetscInt a = 0; a < nnode; a++) {
+    const PetscInt off[] = {0, 1, -1, 4, -4, nnode / 2};
+    if (first[a] < rs || first[a] >= re) continue; /* the rank owning the node's first row sets its rows */
+    for (size_t k = 0; k < sizeof(off) / sizeof(off[0]); k++) {
+      PetscInt    b = ((a + off[k]) % nnode + nnode) % nnode;
+      PetscScalar v;
+      PetscCall(PetscRandomGetValue(r, &v));
+      for (PetscInt c = 0; c < PetscMin(dof[a], dof[b]); c++) PetscCall(MatSetValue(*A, first[a] + c, first[b] + c, v + 0.1, ADD_VALUES));
+      if (a % 7) /* full blocks stored, zero off their diagonal (as assembled); every 7th node only the diagonals */
+        for (PetscInt i = 0; i < dof[a]; i++)
+          for (PetscInt j = 0; j < dof[b]; j++)
+            if (i != j) PetscCall(MatSetValue(*A, first[a] + i, first[b] + j, 0.0, ADD_VALUES));
+    }
+    if (dof[a] == 6 || a % 11 == 0)
+      for (PetscInt i = 0; i < dof[a]; i++)
+        for (PetscInt j = 0; j < dof[a]; j++) {
+          PetscScalar v;
+          PetscCall(PetscRandomGetValue(r, &v));
+          if (dof[a] == 6 || (i == 0 && j == dof[a] - 1)) PetscCall(MatSetValue(*A, first[a] + i, first[a] + j, 1e-3 * v, ADD_VALUES));
+        }
+  }
+  PetscCall(MatAssemblyBegin(*A, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(*A, MAT_FINAL_ASSEMBLY));
+  PetscCall(PetscRandomDestroy(&r));
+  PetscCall(PetscFree2(dof, first));
+  PetscFunctionReturn(0);
+}
+
+/* Rows in alpha I_3 node blocks over all ranks */
+static PetscErrorCode KronRows(Mat A, PetscInt *rows)
+{
+  PetscInt loc;
+
+  PetscFunctionBeginUser;
+  PetscCall(CmsMatMatMultKronRows(A, &loc));
+  PetscCallMPI(MPI_Allreduce(&loc, rows, 1, MPIU_INT, MPI_SUM, PetscObjectComm((PetscObject)A)));
   PetscFunctionReturn(0);
 }
 
@@ -141,6 +205,42 @@ int main(int argc, char **argv)
   PetscCall(RandomAIJ(1000, &A));
   for (size_t k = 0; k < sizeof(cols) / sizeof(cols[0]); k++) PetscCall(Compare(A, cols[k], &nfail));
   PetscCall(MatDestroy(&A));
+  {
+    PetscInt N, kr, kr2;
+    PetscCall(RandomKron(400, &A));
+    PetscCall(MatGetSize(A, &N, NULL));
+    PetscCall(KronRows(A, &kr));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "node-block matrix: %" PetscInt_FMT " of %" PetscInt_FMT " rows in alpha I_3 blocks\n", kr, N));
+    if (!(kr > N / 4 && kr < N)) {
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "FAIL: expected a part of the rows, not none or all, as alpha I_3 blocks\n"));
+      nfail++;
+    }
+    for (size_t k = 0; k < sizeof(cols) / sizeof(cols[0]); k++) PetscCall(Compare(A, cols[k], &nfail));
+    /* changed values: the cached analysis (alpha of every block) must see them. A shift keeps the
+       blocks alpha I_3; a coupling (i, i + 1) in every row breaks them all. */
+    PetscCall(MatShift(A, 0.25));
+    PetscCall(Compare(A, 8, &nfail));
+    PetscCall(KronRows(A, &kr2));
+    if (kr2 != kr) {
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "FAIL: %" PetscInt_FMT " instead of %" PetscInt_FMT " rows in alpha I_3 blocks after a shift\n", kr2, kr));
+      nfail++;
+    }
+    {
+      PetscInt rs, re;
+      PetscCall(MatGetOwnershipRange(A, &rs, &re));
+      for (PetscInt i = rs; i < PetscMin(re, N - 1); i++) PetscCall(MatSetValue(A, i, i + 1, 0.5, ADD_VALUES));
+      PetscCall(MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY));
+      PetscCall(MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY));
+    }
+    PetscCall(Compare(A, 8, &nfail));
+    PetscCall(KronRows(A, &kr2));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "after a coupling in every row: %" PetscInt_FMT " rows in alpha I_3 blocks\n", kr2));
+    if (kr2) {
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "FAIL: changed blocks still multiplied as alpha I_3\n"));
+      nfail++;
+    }
+    PetscCall(MatDestroy(&A));
+  }
   PetscCall(PetscOptionsHasName(NULL, NULL, "-mesh", &mesh));
   if (mesh) {
     CmsModel model;
@@ -152,7 +252,19 @@ int main(int argc, char **argv)
     PetscCall(CmsModelAssemble(model, NULL));
     PetscCall(Compare(model->K, 17, &nfail));
     PetscCall(Compare(model->M, 33, &nfail));
+    {
+      PetscInt N, kk, km;
+      PetscCall(MatGetSize(model->M, &N, NULL));
+      PetscCall(KronRows(model->K, &kk));
+      PetscCall(KronRows(model->M, &km));
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "rows in alpha I_3 blocks: K %" PetscInt_FMT ", M %" PetscInt_FMT " of %" PetscInt_FMT "\n", kk, km, N));
+      if (kk != 0 || km != N) {
+        PetscCall(PetscPrintf(PETSC_COMM_WORLD, "FAIL: the consistent mass of solid elements is m_ab I_3 in every node block, the stiffness in none\n"));
+        nfail++;
+      }
+    }
     PetscCall(Time(model->K, nc, repeat));
+    PetscCall(Time(model->M, nc, repeat));
     {
       PetscBool rcm = PETSC_FALSE;
       PetscCall(PetscOptionsGetBool(NULL, NULL, "-spmm_rcm", &rcm, NULL));
