@@ -24,7 +24,8 @@ MATSOLVERMUMPS instead of flexcms' direct MUMPS interface), no_blocks (-factor_m
 the MUMPS analysis on variables instead of node blocks), ompi_default (FLEXCMS_MPI_DEFAULTS=0:
 Open MPI's own transport selection instead of shared memory on one node), own_start
 (-fixed_block_start_shared false: the eigensolver's start block solved in a pass of its own instead
-of with the constraint modes), basis80 (-fixed_block_ncv 80: the earlier default basis of
+of with the constraint modes), no_node_blocks (-cms_spmm_node_blocks false: the mass products
+entry by entry instead of one scalar per alpha I_3 node block), basis80 (-fixed_block_ncv 80: the earlier default basis of
 the block eigensolver; not run by default, --variants default,basis80), slepc (-fixed_eigensolver slepc: the previous eigensolver),
 baseline (the pipeline before issue #7: SLEPc eigensolver, PETSc MatSetValues assembly,
 input node order, PETSc's MUMPS interface, Open MPI's transport selection). --large adds the 10^6-DOF variant (gmsh -setnumber h 0.0047), one run per rank count.
@@ -51,6 +52,7 @@ VARIANTS = {  # options, or (options, environment)
     "ompi_default": ([], {"FLEXCMS_MPI_DEFAULTS": "0"}),  # Open MPI's own transport selection (UCX probe)
     "basis80": ["-fixed_block_ncv", "80"],  # the block eigensolver's earlier default basis (2 nev + 5 b)
     "own_start": ["-fixed_block_start_shared", "false"],  # the start block solved by the eigensolver, not with the constraint modes
+    "no_node_blocks": ["-cms_spmm_node_blocks", "false"],  # the mass products entry by entry, as before session 6
     "slepc": ["-fixed_eigensolver", "slepc"],
     # the pipeline before issue #7 (as far as options reach: the sparse x dense kernel is always flexcms')
     "baseline": (["-fixed_eigensolver", "slepc", "-cms_assembly", "petsc", "-cms_node_order", "input", "-cms_mumps_interface", "petsc"],

@@ -2,7 +2,7 @@
    column-by-column MatMult, on a random distributed sparse matrix with couplings across ranks and
    column counts around the chunk size; on a random matrix of alpha I_3 node blocks mixed with
    what must not take the node-block path (nodes of 1, 2 and 6 DOF, a full 6 x 6 block, perturbed
-   blocks, stored zeros), also after its values change; with -mesh, also on the assembled K and M
+   blocks, stored zeros), also after its values change and with -cms_spmm_node_blocks false; with -mesh, also on the assembled K and M
    of a mesh (M entirely node blocks, K none), with the times of both products printed
    (-spmm_ncols, -spmm_repeat): a benchmark, not asserted. */
 #include "flexcms.h"
@@ -240,6 +240,17 @@ int main(int argc, char **argv)
       nfail++;
     }
     PetscCall(MatDestroy(&A));
+    /* -cms_spmm_node_blocks false: no node blocks, the same products */
+    PetscCall(PetscOptionsSetValue(NULL, "-cms_spmm_node_blocks", "false"));
+    PetscCall(RandomKron(400, &A));
+    PetscCall(KronRows(A, &kr2));
+    PetscCall(Compare(A, 8, &nfail));
+    if (kr2) {
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "FAIL: -cms_spmm_node_blocks false still finds %" PetscInt_FMT " rows\n", kr2));
+      nfail++;
+    }
+    PetscCall(MatDestroy(&A));
+    PetscCall(PetscOptionsClearValue(NULL, "-cms_spmm_node_blocks"));
   }
   PetscCall(PetscOptionsHasName(NULL, NULL, "-mesh", &mesh));
   if (mesh) {

@@ -11,7 +11,7 @@
    row-major chunk, so the product reads a ninth of the matrix and does a third of the flops.
    The rest (stiffness, multipliers, point masses, partly constrained nodes) takes the CSR path.
    The detection is exact (every entry of a group's rows checked) and cached on A with its
-   object state, so changed values are seen. */
+   object state, so changed values are seen; -cms_spmm_node_blocks false turns it off. */
 #include "flexcms.h"
 #include <petscsf.h>
 #include <petsc/private/petscimpl.h> /* PetscObjectStateGet: values changed since the analysis */
@@ -49,11 +49,13 @@ static PetscErrorCode SpmmCtxDestroy(void *ptr)
    3-row column group as its row, and the three rows hold the same values there (zeros skipped). */
 static PetscErrorCode KronAnalyse(PetscInt m, const PetscInt ia[], const PetscInt ja[], const PetscScalar aa[], SpmmCtx *ctx)
 {
-  PetscInt    *gstart, *stamp, ng = 0, nrest = 0, nent = 0, ncand = 0;
+  PetscInt    *gstart, *stamp, ng = 0, nrest = 0, nent = 0, ncand = 0, ndiag = 0;
   PetscScalar *alpha;
   PetscBool   *ok;
+  PetscLogDouble t0, t1;
 
   PetscFunctionBeginUser;
+  PetscCall(PetscTime(&t0));
   PetscCall(PetscMalloc4(PetscMax(m, 1), &gstart, PetscMax(m, 1), &stamp, PetscMax(m, 1), &alpha, PetscMax(m, 1), &ok));
   for (PetscInt i = 0; i < m;) { /* the partition: gstart[r] = first row of r's group */
     PetscBool same = PETSC_FALSE;
@@ -69,11 +71,20 @@ static PetscErrorCode KronAnalyse(PetscInt m, const PetscInt ia[], const PetscIn
     }
     ok[i] = same;
     if (same) {
+      PetscBool diag = PETSC_TRUE; /* the group's own block diagonal: an early test on the first 64 */
+      for (PetscInt p = 0; p < 3 && ncand < 64; p++)
+        for (PetscInt k = ia[i + p]; k < ia[i + p + 1]; k++)
+          if (ja[k] >= i && ja[k] < i + 3 && ja[k] != i + p && aa[k] != 0) diag = PETSC_FALSE;
       gstart[i] = gstart[i + 1] = gstart[i + 2] = i;
       ok[i + 1] = ok[i + 2] = PETSC_FALSE;
       i += 3;
       ncand++;
+      ndiag += diag;
     } else gstart[i] = i, i++;
+    if (ncand == 64 && !ndiag) break; /* coupled components (a stiffness): no node blocks here */
+  }
+  if (ncand == 64 && !ndiag) {
+    for (PetscInt r = 0; r < m; r++) ok[r] = PETSC_FALSE;
   }
   for (PetscInt i = 0; i < m; i++) stamp[i] = -1;
   for (PetscInt r = 0; r < m; r++) { /* verify the candidates; ok[r] on the first row of a kept group */
@@ -120,7 +131,8 @@ static PetscErrorCode KronAnalyse(PetscInt m, const PetscInt ia[], const PetscIn
       r += 2;
     } else ctx->rrow[ctx->nrest++] = r;
   }
-  PetscCall(PetscInfo(NULL, "CmsMatMatMult: %" PetscInt_FMT " of %" PetscInt_FMT " rows in alpha I_3 node blocks (%" PetscInt_FMT " candidate groups)\n", 3 * ng, m, ncand));
+  PetscCall(PetscTime(&t1));
+  PetscCall(PetscInfo(NULL, "CmsMatMatMult: %" PetscInt_FMT " of %" PetscInt_FMT " rows in alpha I_3 node blocks (%" PetscInt_FMT " candidate groups), %.3f s\n", 3 * ng, m, ncand, (double)(t1 - t0)));
   PetscCall(PetscFree4(gstart, stamp, alpha, ok));
   PetscFunctionReturn(0);
 }
@@ -159,8 +171,10 @@ static PetscErrorCode SpmmGetCtx(Mat A, Mat Ad, Mat Ao, const PetscInt garray[],
     const PetscScalar *aa;
     PetscInt           m, n, nrow;
     PetscBool          done;
+    PetscBool          blocks = PETSC_TRUE;
+    PetscCall(PetscOptionsGetBool(NULL, NULL, "-cms_spmm_node_blocks", &blocks, NULL));
     PetscCall(MatGetLocalSize(A, &m, &n));
-    if (m == n) {
+    if (blocks && m == n) {
       PetscCall(MatGetRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &nrow, &ia, &ja, &done));
       PetscCheck(done, PETSC_COMM_SELF, PETSC_ERR_SUP, "no CSR access to the diagonal block");
       PetscCall(MatSeqAIJGetArrayRead(Ad, &aa));
