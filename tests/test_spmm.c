@@ -2,9 +2,9 @@
    column-by-column MatMult, on a random distributed sparse matrix with couplings across ranks and
    column counts around the chunk size; on a random matrix of alpha I_3 node blocks mixed with
    what must not take the node-block path (nodes of 1, 2 and 6 DOF, a full 6 x 6 block, perturbed
-   blocks, stored zeros), also after its values change and with -cms_spmm_node_blocks false; with -mesh, also on the assembled K and M
-   of a mesh (M entirely node blocks, K none), with the times of both products printed
-   (-spmm_ncols, -spmm_repeat): a benchmark, not asserted. */
+   blocks, stored zeros), also after its values change and with -cms_spmm_node_blocks false; with
+   -mesh, also on the assembled K and M of a mesh (M entirely node blocks, K none), with the times
+   of both products printed (-spmm_ncols, -spmm_repeat): a benchmark, not asserted. */
 #include "flexcms.h"
 
 static PetscErrorCode RandomAIJ(PetscInt N, Mat *A)

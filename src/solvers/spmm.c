@@ -44,9 +44,10 @@ static PetscErrorCode SpmmCtxDestroy(void *ptr)
 }
 
 /* Find the alpha I_3 node blocks of the m x m CSR block (ia, ja sorted, aa). Candidate groups are
-   three consecutive rows with one column pattern (or the pattern of row p shifted by p); a group is kept if, over the partition into
-   those candidates and single rows, each nonzero of its rows sits at the same position p of a
-   3-row column group as its row, and the three rows hold the same values there (zeros skipped). */
+   three consecutive rows with one column pattern (or the pattern of row p shifted by p); a group
+   is kept if, over the partition into those candidates and single rows, each nonzero of its rows
+   sits at the same position p of a 3-row column group as its row, and the three rows hold the
+   same values there (zeros skipped). Without any kept group nothing is stored (ng = 0). */
 static PetscErrorCode KronAnalyse(PetscInt m, const PetscInt ia[], const PetscInt ja[], const PetscScalar aa[], SpmmCtx *ctx)
 {
   PetscInt    *gstart, *stamp, ng = 0, nrest = 0, nent = 0, ncand = 0, ndiag = 0;
@@ -113,12 +114,12 @@ static PetscErrorCode KronAnalyse(PetscInt m, const PetscInt ia[], const PetscIn
       nent += cnt[0];
     }
   }
-  nrest = m - 3 * ng;
+  nrest = ng ? m - 3 * ng : 0;
   PetscCall(PetscMalloc4(ng, &ctx->grow, ng + 1, &ctx->gi, nrest, &ctx->rrow, nent, &ctx->gj));
   PetscCall(PetscMalloc1(nent, &ctx->ga));
   ctx->ng = ctx->nrest = 0;
   ctx->gi[0]           = 0;
-  for (PetscInt r = 0; r < m; r++) {
+  for (PetscInt r = 0; r < m && ng; r++) {
     if (ok[r]) {
       PetscInt e = ctx->gi[ctx->ng];
       for (PetscInt k = ia[r]; k < ia[r + 1]; k++)
