@@ -2,15 +2,26 @@
 #include <metis.h>
 #include "flexcms.h"
 
+/* Corner nodes of an element of n nodes: tet10 and hex20 carry their vertices first; the other
+   supported types (tet4, hex8, wedge6, 2-node beams) have vertices only. */
+static PetscInt CornerCount(PetscInt n)
+{
+  return n == 10 ? 4 : (n == 20 ? 8 : n);
+}
+
 /* Elements e = 0..ne-1 with nodes eind[eptr[e] .. eptr[e+1]) of nn nodes. epart[e]: rank of
    element e; npart[n]: rank that owns node n. Nodal-graph partition (METIS_PartMeshNodal) so
-   that both element and node partitions balance; deterministic (fixed seed). */
+   that both element and node partitions balance; deterministic (fixed seed). Second-order
+   meshes are partitioned on the graph of their vertices (a seventh of the nodes of a tet10 mesh,
+   a tenth of the graph's edges); a mid-side node goes to the rank of the first element that
+   holds it. */
 PetscErrorCode CmsMeshPartition(PetscInt ne, const PetscInt eptr_in[], const PetscInt eind_in[], PetscInt nn, PetscMPIInt nparts, PetscMPIInt *epart, PetscMPIInt *npart)
 {
-  idx_t  mne = (idx_t)ne, mnn = (idx_t)nn, np = (idx_t)nparts, objval;
-  idx_t *eptr, *eind, *ep, *npt;
-  idx_t  options[METIS_NOPTIONS];
-  int    status;
+  idx_t     mne = (idx_t)ne, mnn = 0, np = (idx_t)nparts, objval;
+  idx_t    *eptr, *eind, *ep, *npt;
+  idx_t     options[METIS_NOPTIONS];
+  PetscInt *cidx, nc = 0;
+  int       status;
 
   PetscFunctionBeginUser;
   if (nparts == 1) {
@@ -19,17 +30,33 @@ PetscErrorCode CmsMeshPartition(PetscInt ne, const PetscInt eptr_in[], const Pet
     PetscFunctionReturn(0);
   }
   PetscCheck(ne >= nparts, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "mesh has %" PetscInt_FMT " elements, fewer than the %d ranks", ne, (int)nparts);
-  PetscCall(PetscMalloc4(ne + 1, &eptr, eptr_in[ne], &eind, ne, &ep, nn, &npt));
-  for (PetscInt e = 0; e <= ne; e++) eptr[e] = (idx_t)eptr_in[e];
-  for (PetscInt k = 0; k < eptr_in[ne]; k++) eind[k] = (idx_t)eind_in[k];
+  for (PetscInt e = 0; e < ne; e++) nc += CornerCount(eptr_in[e + 1] - eptr_in[e]);
+  PetscCall(PetscMalloc5(ne + 1, &eptr, nc, &eind, ne, &ep, nn, &npt, nn, &cidx));
+  /* the vertices, numbered compactly in order of first appearance */
+  for (PetscInt n = 0; n < nn; n++) cidx[n] = -1;
+  eptr[0] = 0;
+  for (PetscInt e = 0; e < ne; e++) {
+    PetscInt k0 = eptr_in[e], kc = CornerCount(eptr_in[e + 1] - k0);
+    for (PetscInt k = 0; k < kc; k++) {
+      PetscInt n = eind_in[k0 + k];
+      if (cidx[n] < 0) cidx[n] = mnn++;
+      eind[eptr[e] + k] = (idx_t)cidx[n];
+    }
+    eptr[e + 1] = eptr[e] + (idx_t)kc;
+  }
   METIS_SetDefaultOptions(options);
   options[METIS_OPTION_SEED]      = 12345;
   options[METIS_OPTION_NUMBERING] = 0;
   status                          = METIS_PartMeshNodal(&mne, &mnn, eptr, eind, NULL, NULL, &np, NULL, options, &objval, ep, npt);
   PetscCheck(status == METIS_OK, PETSC_COMM_SELF, PETSC_ERR_LIB, "METIS_PartMeshNodal failed (status %d)", status);
   for (PetscInt e = 0; e < ne; e++) epart[e] = (PetscMPIInt)ep[e];
-  for (PetscInt n = 0; n < nn; n++) npart[n] = (PetscMPIInt)npt[n];
-  PetscCall(PetscFree4(eptr, eind, ep, npt));
+  for (PetscInt n = 0; n < nn; n++) npart[n] = cidx[n] >= 0 ? (PetscMPIInt)npt[cidx[n]] : -1;
+  for (PetscInt e = 0; e < ne; e++)
+    for (PetscInt k = eptr_in[e]; k < eptr_in[e + 1]; k++)
+      if (npart[eind_in[k]] < 0) npart[eind_in[k]] = epart[e];
+  for (PetscInt n = 0; n < nn; n++)
+    if (npart[n] < 0) npart[n] = 0; /* in no element */
+  PetscCall(PetscFree5(eptr, eind, ep, npt, cidx));
   PetscFunctionReturn(0);
 }
 
