@@ -12,9 +12,8 @@ static PetscInt CornerCount(PetscInt n)
 /* Elements e = 0..ne-1 with nodes eind[eptr[e] .. eptr[e+1]) of nn nodes. epart[e]: rank of
    element e; npart[n]: rank that owns node n. Nodal-graph partition (METIS_PartMeshNodal) so
    that both element and node partitions balance; deterministic (fixed seed). Second-order
-   meshes are partitioned on the graph of their vertices (a seventh of the nodes of a tet10 mesh,
-   a tenth of the graph's edges); a mid-side node goes to the rank of the first element that
-   holds it. */
+   meshes are partitioned on the graph of their vertices (about a seventh of the nodes of a tet10
+   mesh); a mid-side node goes to the rank of the first element that holds it. */
 PetscErrorCode CmsMeshPartition(PetscInt ne, const PetscInt eptr_in[], const PetscInt eind_in[], PetscInt nn, PetscMPIInt nparts, PetscMPIInt *epart, PetscMPIInt *npart)
 {
   idx_t     mne = (idx_t)ne, mnn = 0, np = (idx_t)nparts, objval;
