@@ -89,6 +89,7 @@ def main():
             ("non-integer option value", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "2.5"] + MAT, 2, "option -cms_nmodes 2.5: not an integer"),
             ("non-numeric option value", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_shift_rel", "x1"] + MAT, 2, "option -cms_shift_rel x1: not a number"),
             ("non-boolean option value", ["-mesh", BAR, "-interface", "end_a", "-cms_method", "cc", "-cms_cc_refactor", "maybe"] + MAT, 2, "option -cms_cc_refactor maybe: not a boolean"),
+            ("non-boolean -cms_spmm_node_blocks", ["-mesh", BAR, "-interface", "end_a", "-cms_spmm_node_blocks", "sometimes"] + MAT, 2, "option -cms_spmm_node_blocks sometimes: not a boolean"),
             ("non-integer value in an options file", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-options_file", bad_yml] + MAT, 2, "option -cms_nmodes four: not an integer"),
             # spiders
             ("spider on an unknown group", ["-mesh", BAR, "-spider", "end_c", "-interface", "end_a"] + MAT, 2, "end_c"),

@@ -47,6 +47,10 @@ PetscErrorCode CmsModelSetFromOptions(CmsModel model)
   }
   PetscCall(PetscStrncpy(type, CmsAssemblyTypes[model->assembly], sizeof(type)));
   PetscCall(PetscOptionsString("-cms_assembly", "Assembly of K and M: csr (own CSR pattern and values, fast) or petsc (MATPREALLOCATOR and MatSetValues, a cross-check)", NULL, type, type, sizeof(type), NULL));
+  { /* read where the products are made (CmsMatMatMult); here for -help and an early check of the value */
+    PetscBool blocks = PETSC_TRUE;
+    PetscCall(PetscOptionsBool("-cms_spmm_node_blocks", "Sparse x dense products multiply alpha I_3 node blocks (the mass of solid elements) with one scalar per 3 x 3 block", NULL, blocks, &blocks, NULL));
+  }
   PetscOptionsEnd();
   for (PetscInt i = 0; i < 2 && !found; i++) {
     PetscCall(PetscStrcmp(type, CmsAssemblyTypes[i], &found));
