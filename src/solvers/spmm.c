@@ -193,6 +193,33 @@ static PetscErrorCode SpmmGetCtx(Mat A, Mat Ad, Mat Ao, const PetscInt garray[],
   PetscFunctionReturn(0);
 }
 
+/* The row-major chunks of X, Y and the ghost rows: one work array for all products, kept until
+   PetscFinalize (allocated afresh in every product, its pages were faulted in and zeroed by the
+   kernel each time: as long as the product itself for the mass). */
+static PetscScalar *spmm_work     = NULL;
+static size_t       spmm_work_len = 0;
+
+static PetscErrorCode SpmmWorkFree(void)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree(spmm_work));
+  spmm_work_len = 0;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode SpmmWork(size_t len, PetscScalar **w)
+{
+  PetscFunctionBeginUser;
+  if (len > spmm_work_len) {
+    if (!spmm_work_len) PetscCall(PetscRegisterFinalize(SpmmWorkFree));
+    PetscCall(PetscFree(spmm_work));
+    PetscCall(PetscMalloc1(len, &spmm_work));
+    spmm_work_len = len;
+  }
+  *w = spmm_work;
+  PetscFunctionReturn(0);
+}
+
 /* y[i][0:W] (+)= sum_k a_ik x[j_k][0:W] over the rows of one CSR block (all m rows, or the m
    rows listed in rows); x, y row-major with row length W. A row of y is held in W/4 vector
    registers (GCC vector extensions: written out because GCC leaves the plain loop scalar for
@@ -257,7 +284,7 @@ PetscErrorCode CmsMatMatMult(Mat A, Mat X, MatReuse scall, Mat *Y)
   Mat                Ad = A, Ao = NULL;
   const PetscInt    *garray = NULL, *ia, *ja, *ib = NULL, *jb = NULL;
   const PetscScalar *aa, *ab = NULL, *x;
-  PetscScalar       *y, *xr, *xg = NULL, *yr;
+  PetscScalar       *y, *xr = NULL, *xg = NULL, *yr = NULL;
   PetscInt           m, n, N, nc, ldx, ldy, nrow, nnz;
   PetscBool          mpi, done;
   SpmmCtx           *ctx;
@@ -293,7 +320,12 @@ PetscErrorCode CmsMatMatMult(Mat A, Mat X, MatReuse scall, Mat *Y)
   PetscCheck(done, PETSC_COMM_SELF, PETSC_ERR_SUP, "no CSR access to the diagonal block");
   PetscCall(MatSeqAIJGetArrayRead(Ad, &aa));
   nnz = ia[m] + (Ao ? ib[m] : 0);
-  PetscCall(PetscMalloc3(PetscMax(n, 1) * CMS_SPMM_CHUNK, &xr, PetscMax(m, 1) * CMS_SPMM_CHUNK, &yr, Ao ? PetscMax(ctx->nghost, 1) * CMS_SPMM_CHUNK : 1, &xg));
+  {
+    size_t nx = (size_t)PetscMax(n, 1) * CMS_SPMM_CHUNK, ny = (size_t)PetscMax(m, 1) * CMS_SPMM_CHUNK, ng = (size_t)(Ao ? PetscMax(ctx->nghost, 1) : 1) * CMS_SPMM_CHUNK;
+    PetscCall(SpmmWork(nx + ny + ng, &xr));
+    yr = xr + nx;
+    xg = yr + ny;
+  }
   PetscCall(MatDenseGetLDA(X, &ldx));
   PetscCall(MatDenseGetLDA(*Y, &ldy));
   PetscCall(MatDenseGetArrayRead(X, &x));
@@ -320,7 +352,6 @@ PetscErrorCode CmsMatMatMult(Mat A, Mat X, MatReuse scall, Mat *Y)
   }
   PetscCall(MatDenseRestoreArrayWrite(*Y, &y));
   PetscCall(MatDenseRestoreArrayRead(X, &x));
-  PetscCall(PetscFree3(xr, yr, xg));
   PetscCall(MatSeqAIJRestoreArrayRead(Ad, &aa));
   PetscCall(MatRestoreRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &nrow, &ia, &ja, &done));
   if (Ao) {
