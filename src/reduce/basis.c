@@ -134,7 +134,8 @@ PetscErrorCode CmsGemm(const char ta[], PetscInt m, PetscInt n, PetscInt k, cons
 
 
 /* Y = beta Y + alpha A G on the local rows: A, Y dense Mats with the same row layout, G (k x m)
-   replicated, column-major with leading dimension k. */
+   replicated, column-major with leading dimension k. Straight into Y by one gemm unless A and Y
+   share memory (Y = A G in place: through a copy). */
 PetscErrorCode CmsDenseAddProduct(Mat Y, PetscReal beta, PetscReal alpha, Mat A, const PetscReal G[])
 {
   const PetscScalar *a;
@@ -147,6 +148,24 @@ PetscErrorCode CmsDenseAddProduct(Mat Y, PetscReal beta, PetscReal alpha, Mat A,
   PetscCall(MatGetSize(Y, NULL, &m));
   PetscCall(MatDenseGetLDA(A, &lda));
   PetscCall(MatDenseGetLDA(Y, &ldy));
+  if (Y != A && n > 0 && m > 0 && k > 0) {
+    PetscBool overlap;
+    PetscCall(MatDenseGetArrayRead(A, &a));
+    PetscCall(MatDenseGetArray(Y, &y));
+    overlap = (PetscBool)(a < y + ldy * (m - 1) + n && y < a + lda * (k - 1) + n);
+    if (!overlap) {
+      PetscBLASInt bn, bm, bk, blda, bldy;
+      PetscCall(PetscBLASIntCast(n, &bn));
+      PetscCall(PetscBLASIntCast(m, &bm));
+      PetscCall(PetscBLASIntCast(k, &bk));
+      PetscCall(PetscBLASIntCast(lda, &blda));
+      PetscCall(PetscBLASIntCast(ldy, &bldy));
+      PetscCallBLAS("BLASgemm", BLASgemm_("N", "N", &bn, &bm, &bk, &alpha, a, &blda, G, &bk, &beta, y, &bldy));
+    }
+    PetscCall(MatDenseRestoreArray(Y, &y));
+    PetscCall(MatDenseRestoreArrayRead(A, &a));
+    if (!overlap) PetscFunctionReturn(0);
+  }
   PetscCall(PetscMalloc1(PetscMax(n * m, 1), &tmp));
   PetscCall(MatDenseGetArrayRead(A, &a));
   PetscCall(CmsGemm("N", n, m, k, a, lda, G, k, tmp, n));
