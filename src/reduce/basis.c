@@ -1,5 +1,6 @@
 /* Dense-basis kernels shared by the methods: Gram products, projection, sign convention. */
 #include "flexcms.h"
+#include <stdint.h>
 #include <petscblaslapack.h>
 
 /* G = A^T B (na x nb, column-major, replicated) for dense A, B with the same row layout:
@@ -152,7 +153,10 @@ PetscErrorCode CmsDenseAddProduct(Mat Y, PetscReal beta, PetscReal alpha, Mat A,
     PetscBool overlap;
     PetscCall(MatDenseGetArrayRead(A, &a));
     PetscCall(MatDenseGetArray(Y, &y));
-    overlap = (PetscBool)(a < y + ldy * (m - 1) + n && y < a + lda * (k - 1) + n);
+    { /* the address ranges of the two local blocks */
+      uintptr_t a0 = (uintptr_t)a, a1 = (uintptr_t)(a + lda * (k - 1) + n), y0 = (uintptr_t)y, y1 = (uintptr_t)(y + ldy * (m - 1) + n);
+      overlap = (PetscBool)(a0 < y1 && y0 < a1);
+    }
     if (!overlap) {
       PetscBLASInt bn, bm, bk, blda, bldy;
       PetscCall(PetscBLASIntCast(n, &bn));
