@@ -13,11 +13,13 @@ static PetscInt CornerCount(PetscInt n)
    element e; npart[n]: rank that owns node n. Nodal-graph partition (METIS_PartMeshNodal) so
    that both element and node partitions balance; deterministic (fixed seed). Second-order
    meshes are partitioned on the graph of their vertices (about a seventh of the nodes of a tet10
-   mesh); a mid-side node goes to the rank of the first element that holds it. */
+   mesh), weighted by the mid-side nodes that will follow them; a mid-side node goes to the rank
+   of the first element that holds it. */
 PetscErrorCode CmsMeshPartition(PetscInt ne, const PetscInt eptr_in[], const PetscInt eind_in[], PetscInt nn, PetscMPIInt nparts, PetscMPIInt *epart, PetscMPIInt *npart)
 {
   idx_t     mne = (idx_t)ne, mnn = 0, np = (idx_t)nparts, objval;
-  idx_t    *eptr, *eind, *ep, *npt;
+  idx_t    *eptr, *eind, *ep, *npt, *vw;
+  PetscBool *seen;
   idx_t     options[METIS_NOPTIONS];
   PetscInt *cidx, nc = 0;
   int       status;
@@ -31,6 +33,7 @@ PetscErrorCode CmsMeshPartition(PetscInt ne, const PetscInt eptr_in[], const Pet
   PetscCheck(ne >= nparts, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "mesh has %" PetscInt_FMT " elements, fewer than the %d ranks", ne, (int)nparts);
   for (PetscInt e = 0; e < ne; e++) nc += CornerCount(eptr_in[e + 1] - eptr_in[e]);
   PetscCall(PetscMalloc5(ne + 1, &eptr, nc, &eind, ne, &ep, nn, &npt, nn, &cidx));
+  PetscCall(PetscMalloc2(nn, &vw, nn, &seen));
   /* the vertices, numbered compactly in order of first appearance */
   for (PetscInt n = 0; n < nn; n++) cidx[n] = -1;
   eptr[0] = 0;
@@ -43,10 +46,23 @@ PetscErrorCode CmsMeshPartition(PetscInt ne, const PetscInt eptr_in[], const Pet
     }
     eptr[e + 1] = eptr[e] + (idx_t)kc;
   }
+  /* vertex weights: 24 for the vertex, and each mid-side node's 24 shared among the vertices of
+     the first element holding it (where it will go), so that all nodes balance, not only vertices */
+  for (PetscInt v = 0; v < mnn; v++) vw[v] = 24;
+  for (PetscInt n = 0; n < nn; n++) seen[n] = (PetscBool)(cidx[n] >= 0);
+  for (PetscInt e = 0; e < ne; e++) {
+    PetscInt k0 = eptr_in[e], len = eptr_in[e + 1] - k0, kc = CornerCount(len);
+    for (PetscInt k = kc; k < len; k++) {
+      PetscInt n = eind_in[k0 + k];
+      if (seen[n]) continue;
+      seen[n] = PETSC_TRUE;
+      for (PetscInt q = 0; q < kc; q++) vw[eind[eptr[e] + q]] += (idx_t)(24 / kc);
+    }
+  }
   METIS_SetDefaultOptions(options);
   options[METIS_OPTION_SEED]      = 12345;
   options[METIS_OPTION_NUMBERING] = 0;
-  status                          = METIS_PartMeshNodal(&mne, &mnn, eptr, eind, NULL, NULL, &np, NULL, options, &objval, ep, npt);
+  status                          = METIS_PartMeshNodal(&mne, &mnn, eptr, eind, vw, NULL, &np, NULL, options, &objval, ep, npt);
   PetscCheck(status == METIS_OK, PETSC_COMM_SELF, PETSC_ERR_LIB, "METIS_PartMeshNodal failed (status %d)", status);
   for (PetscInt e = 0; e < ne; e++) epart[e] = (PetscMPIInt)ep[e];
   for (PetscInt n = 0; n < nn; n++) npart[n] = cidx[n] >= 0 ? (PetscMPIInt)npt[cidx[n]] : -1;
@@ -56,6 +72,7 @@ PetscErrorCode CmsMeshPartition(PetscInt ne, const PetscInt eptr_in[], const Pet
   for (PetscInt n = 0; n < nn; n++)
     if (npart[n] < 0) npart[n] = 0; /* in no element */
   PetscCall(PetscFree5(eptr, eind, ep, npt, cidx));
+  PetscCall(PetscFree2(vw, seen));
   PetscFunctionReturn(0);
 }
 
