@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """flexcms performance benchmark (issue #7): Craig-Bampton of the 165k-DOF steel bar.
 
-    python3 bench/perf.py [--np 1 2] [--repeats 3] [--variants default,slepc,baseline] [--large]
+    python3 bench/perf.py [--np 1 2] [--repeats 3] [--variants default,slepc,baseline] [--large] [--events CmsSpmm,CmsBlockOrth]
 
 The part: meshes/bar_bench.geo (1.0 x 0.1 x 0.05 m, tet10, ~55,000 nodes, ~165,600 DOF), steel
 E 2.1e11 Pa, nu 0.3, rho 7850 kg/m^3, free, an RBE2 spider on each end face (end_a, end_b) as the
@@ -29,6 +29,9 @@ entry by entry instead of one scalar per alpha I_3 node block), basis80 (-fixed_
 the block eigensolver; not run by default, --variants default,basis80), slepc (-fixed_eigensolver slepc: the previous eigensolver),
 baseline (the pipeline before issue #7: SLEPc eigensolver, PETSc MatSetValues assembly,
 input node order, PETSc's MUMPS interface, Open MPI's transport selection). --large adds the 10^6-DOF variant (gmsh -setnumber h 0.0047), one run per rank count.
+
+--events CmsSpmm,CmsBlockOrth,...: every run under -log_view; the times of those events per stage (slowest rank,
+medians) in an extra table.
 
 Results: bench/results/perf<tag>.md and perf<tag>.json.
 """
@@ -83,7 +86,9 @@ def one_run(args, runner, msh, ref, label, np, extra, r):
     """Run r + 1 of a variant: the summary's numbers, wall, peak RSS, error; or an error entry."""
     extra, env = extra if isinstance(extra, tuple) else (extra, {})
     out = os.path.join(args.work, f"perf_{label}_np{np}.h5")
-    rc, text, wall = runner.run(np, ["-mesh", msh] + methods.MATERIAL + CB + extra + ["-output", out, "-cms_progress", "0"], env)
+    log = os.path.join(args.work, f"perf_{label}_np{np}.log_view") if args.events else None
+    rc, text, wall = runner.run(np, ["-mesh", msh] + methods.MATERIAL + CB + extra + ["-output", out, "-cms_progress", "0"]
+                                + (["-log_view", ":" + log] if log else []), env)
     if rc != 0:
         methods.log(f"  {label} np {np}: FAILED (exit {rc}): {methods.first_error(text)}")
         return {"failed": methods.first_error(text)}
@@ -95,8 +100,25 @@ def one_run(args, runner, msh, ref, label, np, extra, r):
     s["rss_kb"] = [int(x) for x in re.findall(r"flexcms-peak-rss-kb (\d+)", text)]
     s["max_rel_error"] = max(abs(a - b) / b for a, b in zip(f[:NCMP], el))
     s["ratio"] = wall / s["numeric_factor"] if s.get("numeric_factor") else None
+    if log:
+        s["events"] = logged_events(log, args.events.split(","))
+        os.remove(log)
     methods.log(f"  {label} np {np} run {r + 1}: wall {wall:.2f} s, factorization {s.get('numeric_factor', 0):.2f} s, ratio {s['ratio']:.2f}, error {s['max_rel_error']:.2e}")
     return s
+
+
+def logged_events(path, names):
+    """{"stage/event": max time over the ranks [s]} of the named events in a -log_view file."""
+    ev, stage = {}, None
+    for line in open(path):
+        m = re.match(r"--- Event Stage \d+: (.+)", line)
+        if m:
+            stage = m.group(1).strip()
+            continue
+        f = line.split()
+        if stage and stage != "Main Stage" and len(f) > 3 and f[0] in names:
+            ev[f"{stage}/{f[0]}"] = float(f[3])
+    return ev
 
 
 def summarize(label, np, samples):
@@ -111,7 +133,8 @@ def summarize(label, np, samples):
             "ratio": med([s["ratio"] for s in samples]), "stages": stages,
             "rss_mb_max_rank": max(max(s["rss_kb"] or [0]) for s in samples) / 1024.0,
             "max_rel_error": max(s["max_rel_error"] for s in samples), "eig_residual": max(s.get("eig_residual", 0) for s in samples),
-            "dof_free": samples[0].get("dof_free"), "blas": samples[0].get("blas"), "samples": samples}
+            "dof_free": samples[0].get("dof_free"), "blas": samples[0].get("blas"), "samples": samples,
+            "events": {k: med([s.get("events", {}).get(k) for s in samples]) for k in samples[0].get("events", {})}}
 
 
 def run_variants(args, runner, msh, ref, cases, repeats, interleave):
@@ -154,6 +177,12 @@ def table(meta, rows):
         if one and two:
             items = [f"{k} {one['stages'][k] / (2 * two['stages'][k]):.2f}" for k in names if one["stages"].get(k) and two["stages"].get(k)]
             out += ["", f"2-rank parallel efficiency T1/(2 T2), {label}: " + ", ".join(items) + f"; wall {one['wall'] / (2 * two['wall']):.2f}"]
+    evs = [r for r in rows if r.get("events")]
+    if evs:
+        keys = sorted({k for r in evs for k in r["events"]}, key=lambda k: (PAR_STAGES.index(k.split("/")[0]) if k.split("/")[0] in PAR_STAGES else 99, k))
+        out += ["", "Logged events (`-log_view`, the slowest rank, medians) [s]:", "", "| variant | ranks | " + " | ".join(keys) + " |",
+                "|---|---|" + "---|" * len(keys)]
+        out += [f"| {r['label']} | {r['np']} | " + " | ".join(fmt(r["events"].get(k), "{:.3f}") for k in keys) + " |" for r in evs]
     st = meta.get("startup")
     if st:
         out += ["", f"Start-up, `mpiexec -n {st['np']} flexcms -help` (process start to exit, medians of {st['repeats']}, interleaved): "
@@ -225,6 +254,7 @@ def main():
     ap.add_argument("--fresh-reference", action="store_true")
     ap.add_argument("--tag", default="", help="suffix of the result files: perf<tag>.md/.json")
     ap.add_argument("--interleave", action="store_true", help="one run of every variant and rank count per round (same machine state for all) instead of variant after variant")
+    ap.add_argument("--events", default="", help="comma-separated PETSc log events (e.g. CmsSpmm,CmsBlockOrth): every run with -log_view, their times per stage in the table")
     ap.add_argument("--shifted", action="store_true", help="also modal and Craig-Chang (shifted K - sigma M) with the block eigensolver and with SLEPc, on the largest rank count")
     args = ap.parse_args()
     methods.ensure_h5py()
