@@ -407,6 +407,7 @@ PetscErrorCode CmsBasisFixSigns(Mat V, Vec w, PetscReal flip[]);
 PetscErrorCode CmsReductionAllocRaw(CmsReduction red, PetscInt nb, PetscInt nr);
 PetscErrorCode CmsReductionRecordRaw(CmsReduction red, PetscInt nb, PetscInt nr, PetscInt off, const CmsEigenResult *eig, const CmsFactor *f);
 PetscErrorCode CmsReductionFactorShifted(CmsReduction red, CmsTimer *timer, Mat *A, CmsFactor *f);
+PetscErrorCode CmsReductionFactorAt(CmsReduction red, PetscReal sigma, CmsTimer *timer, Mat *A, CmsFactor *f);
 PetscErrorCode CmsReductionModesBelowFmax(CmsReduction red, Mat A, Mat B, PetscInt nexclude, PetscInt *nmodes);
 PetscErrorCode CmsReductionCheckFmax(CmsReduction red, const CmsEigenResult *eig);
 /* The rigid-body modes among the geometric motions red->R (M-orthonormal, checked against K). */
@@ -416,6 +417,7 @@ void           CmsOptionName(const char name[], char out[], size_t len);
 PetscErrorCode CmsDenseLocalGram(Mat A, Mat B, PetscReal G[]);
 PetscErrorCode CmsGemm(const char ta[], PetscInt m, PetscInt n, PetscInt k, const PetscReal A[], PetscInt lda, const PetscReal B[], PetscInt ldb, PetscReal C[], PetscInt ldc);
 PetscErrorCode CmsDenseAddProduct(Mat Y, PetscReal beta, PetscReal alpha, Mat A, const PetscReal G[]);
+PetscErrorCode CmsDenseProjectOut(Mat W, Mat P, Mat MP, PetscReal C[]);
 PetscErrorCode CmsDenseColumnsToVecs(Mat A, PetscInt k, Vec **v);
 
 /* The registered methods. */

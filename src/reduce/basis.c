@@ -182,6 +182,24 @@ PetscErrorCode CmsDenseAddProduct(Mat Y, PetscReal beta, PetscReal alpha, Mat A,
   PetscFunctionReturn(0);
 }
 
+/* W <- W - P C with C = (M P)^T W (k x m; returned in C if given): the components of W along the
+   M-orthonormal columns of P removed (classical Gram-Schmidt, one pass). */
+PetscErrorCode CmsDenseProjectOut(Mat W, Mat P, Mat MP, PetscReal C[])
+{
+  PetscInt   k, m;
+  PetscReal *G = C;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetSize(P, NULL, &k));
+  PetscCall(MatGetSize(W, NULL, &m));
+  if (!k || !m) PetscFunctionReturn(0);
+  if (!C) PetscCall(PetscMalloc1(k * m, &G));
+  PetscCall(CmsDenseLocalGram(MP, W, G));
+  PetscCall(CmsDenseAddProduct(W, 1.0, -1.0, P, G));
+  if (!C) PetscCall(PetscFree(G));
+  PetscFunctionReturn(0);
+}
+
 /* Exclusive prefix sum of n over the ranks (0 on rank 0). */
 PetscErrorCode CmsExclusiveScan(MPI_Comm comm, PetscInt n, PetscInt *start)
 {

@@ -95,22 +95,6 @@ PetscErrorCode CmsReductionRigidModes(CmsReduction red, Mat *Phir, PetscInt *nri
 
 #define MECHANISM_MSG "cc: the part has zero-energy deformation modes besides its %" PetscInt_FMT " rigid-body modes (a mechanism, e.g. pieces joined by a single node or edge, or loose elements): the residual flexibility does not exist; fix the mesh, or declare the zero modes with -cms_max_rigid"
 
-/* Y <- Y - D (M D)^T Y: remove the components along the M-orthonormal columns of D. */
-static PetscErrorCode ProjectOut(Mat Y, Mat D, Mat MD, PetscInt nd)
-{
-  PetscReal *G;
-  PetscInt   nb;
-
-  PetscFunctionBeginUser;
-  if (!nd) PetscFunctionReturn(0);
-  PetscCall(MatGetSize(Y, NULL, &nb));
-  PetscCall(PetscMalloc1(nd * nb, &G));
-  PetscCall(CmsDenseLocalGram(MD, Y, G));
-  PetscCall(CmsDenseAddProduct(Y, 1.0, -1.0, D, G));
-  PetscCall(PetscFree(G));
-  PetscFunctionReturn(0);
-}
-
 /* Rows of the dense V at the boundary equations, as a replicated k x nb array (column-major). */
 static PetscErrorCode BoundaryRows(Mat V, IS is_b, PetscInt rstart, PetscInt bstart, PetscInt nb, PetscReal **C)
 {
@@ -278,9 +262,7 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
       PetscCall(EPSDestroy(&eig.eps));
       PetscCall(CmsFactorDestroy(&f));
       PetscCall(MatDestroy(&A));
-      PetscCall(MatDuplicate(red->K, MAT_COPY_VALUES, &A));
-      PetscCall(MatAXPY(A, -s2, red->M, SAME_NONZERO_PATTERN));
-      PetscCall(CmsFactorCreate(A, "factor_", red->nlag, timer, &f));
+      PetscCall(CmsReductionFactorAt(red, s2, timer, &A, &f));
       f.nfactor += nf;
       f.factor_time += tf;
       sigma = s2;
@@ -307,7 +289,7 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   PetscCall(MatDuplicate(F, MAT_DO_NOT_COPY_VALUES, &Y));
   PetscCall(MatDuplicate(F, MAT_DO_NOT_COPY_VALUES, &Ynew));
   PetscCall(CmsFactorMatSolve(&f, F, Y, red->block_size, "attachment modes"));
-  PetscCall(ProjectOut(Y, Dm, MDm, nd));
+  if (nd) PetscCall(CmsDenseProjectOut(Y, Dm, MDm, NULL));
   MY = NULL;
   {
     for (its = 1; its <= 100; its++) {
@@ -315,7 +297,7 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
       PetscCall(CmsMatMatMult(red->M, Y, MY ? MAT_REUSE_MATRIX : MAT_INITIAL_MATRIX, &MY));
       PetscCall(MatAYPX(MY, -sigma, F, SAME_NONZERO_PATTERN)); /* MY <- F - sigma M Y */
       PetscCall(CmsFactorMatSolve(&f, MY, Ynew, red->block_size, NULL));
-      PetscCall(ProjectOut(Ynew, Dm, MDm, nd));
+      if (nd) PetscCall(CmsDenseProjectOut(Ynew, Dm, MDm, NULL));
       PetscCall(MatAXPY(Y, -1.0, Ynew, SAME_NONZERO_PATTERN));
       PetscCall(MatNorm(Y, NORM_FROBENIUS, &diff));
       PetscCall(MatNorm(Ynew, NORM_FROBENIUS, &ny));

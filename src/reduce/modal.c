@@ -40,18 +40,26 @@ PetscErrorCode CmsReductionAutoShift(CmsReduction red, PetscReal *sigma)
   PetscFunctionReturn(0);
 }
 
-/* The one factorization of A = K - sigma M with the automatic shift (modal, cc). */
-PetscErrorCode CmsReductionFactorShifted(CmsReduction red, CmsTimer *timer, Mat *A, CmsFactor *f)
+/* A = K - sigma M and its factorization. */
+PetscErrorCode CmsReductionFactorAt(CmsReduction red, PetscReal sigma, CmsTimer *timer, Mat *A, CmsFactor *f)
 {
   PetscInt N;
 
   PetscFunctionBeginUser;
   PetscCall(MatGetSize(red->K, &N, NULL));
-  PetscCall(CmsReductionAutoShift(red, &red->shift));
   PetscCall(MatDuplicate(red->K, MAT_COPY_VALUES, A));
-  PetscCall(MatAXPY(*A, -red->shift, red->M, SAME_NONZERO_PATTERN));
+  PetscCall(MatAXPY(*A, -sigma, red->M, SAME_NONZERO_PATTERN));
   PetscCall(CmsFactorCreate(*A, "factor_", red->nlag, timer, f));
-  PetscCall(CmsProgress(red->comm, "factorization of K - sigma M (%" PetscInt_FMT " DOF, sigma = %g): %.2f s", N, (double)red->shift, f->factor_time));
+  PetscCall(CmsProgress(red->comm, "factorization of K - sigma M (%" PetscInt_FMT " DOF, sigma = %g): %.2f s", N, (double)sigma, f->factor_time));
+  PetscFunctionReturn(0);
+}
+
+/* The one factorization of A = K - sigma M with the automatic shift (modal, cc). */
+PetscErrorCode CmsReductionFactorShifted(CmsReduction red, CmsTimer *timer, Mat *A, CmsFactor *f)
+{
+  PetscFunctionBeginUser;
+  PetscCall(CmsReductionAutoShift(red, &red->shift));
+  PetscCall(CmsReductionFactorAt(red, red->shift, timer, A, f));
   PetscFunctionReturn(0);
 }
 

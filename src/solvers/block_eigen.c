@@ -106,8 +106,7 @@ static PetscErrorCode ProjectOut(Mat W, Mat P, Mat MP, PetscReal C[], PetscReal 
   PetscCall(MatGetSize(P, NULL, &k));
   PetscCall(MatGetSize(W, NULL, &m));
   if (!k || !m) PetscFunctionReturn(0);
-  PetscCall(CmsDenseLocalGram(MP, W, C));
-  PetscCall(CmsDenseAddProduct(W, 1.0, -1.0, P, C));
+  PetscCall(CmsDenseProjectOut(W, P, MP, C));
   if (Cacc)
     for (PetscInt j = 0; j < m; j++)
       for (PetscInt i = 0; i < k; i++) Cacc[i + j * ldacc] += C[i + j * k];

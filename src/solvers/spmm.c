@@ -279,6 +279,25 @@ static void KronChunk(PetscInt W, const SpmmCtx *ctx, const PetscScalar *x, Pets
   else KronChunk16(ctx->ng, ctx->grow, ctx->gi, ctx->gj, ctx->ga, x, y);
 }
 
+/* The diagonal and off-diagonal blocks of an AIJ matrix A (Ao NULL for a sequential one) and its
+   cached analysis; ctx NULL if A is not AIJ. */
+static PetscErrorCode SpmmBlocks(Mat A, Mat *Ad, Mat *Ao, const PetscInt **garray, SpmmCtx **ctx)
+{
+  PetscBool mpi, seq;
+
+  PetscFunctionBeginUser;
+  *Ad     = A;
+  *Ao     = NULL;
+  *garray = NULL;
+  *ctx    = NULL;
+  PetscCall(PetscObjectTypeCompare((PetscObject)A, MATMPIAIJ, &mpi));
+  PetscCall(PetscObjectTypeCompare((PetscObject)A, MATSEQAIJ, &seq));
+  if (!mpi && !seq) PetscFunctionReturn(0);
+  if (mpi) PetscCall(MatMPIAIJGetSeqAIJ(A, Ad, Ao, garray));
+  PetscCall(SpmmGetCtx(A, *Ad, *Ao, *garray, ctx));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CmsMatMatMult(Mat A, Mat X, MatReuse scall, Mat *Y)
 {
   Mat                Ad = A, Ao = NULL;
@@ -286,27 +305,21 @@ PetscErrorCode CmsMatMatMult(Mat A, Mat X, MatReuse scall, Mat *Y)
   const PetscScalar *aa, *ab = NULL, *x;
   PetscScalar       *y, *xr = NULL, *xg = NULL, *yr = NULL;
   PetscInt           m, n, N, nc, ldx, ldy, nrow, nnz;
-  PetscBool          mpi, done;
+  PetscBool          done;
   SpmmCtx           *ctx;
   MPI_Datatype       unit[3];
 
   PetscFunctionBeginUser;
   if (!CMS_EVENT_SPMM) PetscCall(PetscLogEventRegister("CmsSpmm", MAT_CLASSID, &CMS_EVENT_SPMM));
-  PetscCall(PetscObjectTypeCompare((PetscObject)A, MATMPIAIJ, &mpi));
-  if (!mpi) {
-    PetscBool seq;
-    PetscCall(PetscObjectTypeCompare((PetscObject)A, MATSEQAIJ, &seq));
-    if (!seq) { /* not an AIJ matrix: PETSc's product */
-      PetscCall(MatMatMult(A, X, scall, PETSC_DEFAULT, Y));
-      PetscFunctionReturn(0);
-    }
+  PetscCall(SpmmBlocks(A, &Ad, &Ao, &garray, &ctx));
+  if (!ctx) { /* not an AIJ matrix: PETSc's product */
+    PetscCall(MatMatMult(A, X, scall, PETSC_DEFAULT, Y));
+    PetscFunctionReturn(0);
   }
   PetscCall(PetscLogEventBegin(CMS_EVENT_SPMM, A, X, 0, 0));
   PetscCall(MatGetLocalSize(A, &m, &n));
   PetscCall(MatGetSize(X, &N, &nc));
   if (scall == MAT_INITIAL_MATRIX) PetscCall(MatCreateDense(PetscObjectComm((PetscObject)A), m, PETSC_DECIDE, PETSC_DETERMINE, nc, NULL, Y));
-  if (mpi) PetscCall(MatMPIAIJGetSeqAIJ(A, &Ad, &Ao, &garray));
-  PetscCall(SpmmGetCtx(A, Ad, Ao, garray, &ctx));
   if (Ao) {
     PetscCall(MatGetRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &nrow, &ib, &jb, &done));
     PetscCheck(done, PETSC_COMM_SELF, PETSC_ERR_SUP, "no CSR access to the off-diagonal block");
@@ -370,18 +383,12 @@ PetscErrorCode CmsMatMatMult(Mat A, Mat X, MatReuse scall, Mat *Y)
    diagnostics; analyses A if needed). */
 PetscErrorCode CmsMatMatMultKronRows(Mat A, PetscInt *rows)
 {
-  Mat             Ad = A, Ao = NULL;
-  const PetscInt *garray = NULL;
-  PetscBool       mpi, seq;
+  Mat             Ad, Ao;
+  const PetscInt *garray;
   SpmmCtx        *ctx;
 
   PetscFunctionBeginUser;
-  *rows = 0;
-  PetscCall(PetscObjectTypeCompare((PetscObject)A, MATMPIAIJ, &mpi));
-  PetscCall(PetscObjectTypeCompare((PetscObject)A, MATSEQAIJ, &seq));
-  if (!mpi && !seq) PetscFunctionReturn(0);
-  if (mpi) PetscCall(MatMPIAIJGetSeqAIJ(A, &Ad, &Ao, &garray));
-  PetscCall(SpmmGetCtx(A, Ad, Ao, garray, &ctx));
-  *rows = 3 * ctx->ng;
+  PetscCall(SpmmBlocks(A, &Ad, &Ao, &garray, &ctx));
+  *rows = ctx ? 3 * ctx->ng : 0;
   PetscFunctionReturn(0);
 }
