@@ -230,6 +230,8 @@ typedef struct {
   CmsMumps       mumps; /* MUMPS called directly (-cms_mumps_interface direct), or NULL */
   PetscLogDouble factor_time; /* seconds of the numeric factorization */
   PetscInt       nfactor;     /* numeric factorizations done (must stay 1) */
+  PetscBool      phases;      /* analysis_time and numeric_time known (direct MUMPS interface) */
+  PetscLogDouble analysis_time, numeric_time; /* the parts of factor_time (rank 0's) */
   PetscInt       nlag;        /* RBE3 multiplier equations in A (0: A is SPD) */
 } CmsFactor;
 
@@ -246,6 +248,7 @@ PetscErrorCode CmsMumpsSolveArrays(CmsMumps mumps, PetscInt nrhs, const PetscSca
 PetscErrorCode CmsMumpsMatSolve(CmsMumps mumps, Mat B, Mat X);
 PetscErrorCode CmsMumpsGetInertia(CmsMumps mumps, PetscInt *nneg, PetscInt *nzero);
 PetscErrorCode CmsMumpsGetStats(CmsMumps mumps, PetscInt64 *factor_entries, PetscReal *flops, PetscInt *ordering);
+PetscErrorCode CmsMumpsGetTimes(CmsMumps mumps, PetscLogDouble *analysis, PetscLogDouble *numeric);
 PetscErrorCode CmsMumpsDestroy(CmsMumps *mumps);
 /* X = A^{-1} B for dense B, X (same layout), in blocks of at most block_size columns. */
 PetscErrorCode CmsFactorMatSolve(CmsFactor *f, Mat B, Mat X, PetscInt block_size, const char what[]);
@@ -357,6 +360,8 @@ struct _n_CmsReduction {
   PetscReal   shift;         /* shift used in the factorization, (rad/s)^2 */
   PetscInt    nfactor;       /* numeric factorizations performed */
   PetscLogDouble factor_time;
+  PetscBool      factor_phases; /* factor_analysis and factor_numeric known */
+  PetscLogDouble factor_analysis, factor_numeric;
   /* projection */
   PetscReal *Khat, *Mhat; /* nr x nr, column-major, replicated */
   /* final basis */

@@ -140,6 +140,17 @@ def main():
     c.true("lean: check absent from /timing and listed as skipped", "check" not in lean.attrs["/timing"] and "check" in lean.attrs["/timing"]["skipped"].split(","), str(lean.attrs["/timing"]))
     times = {k: v for k, v in lean.attrs["/timing"].items() if k not in ("skipped", "numeric_factorizations")}
     c.true("lean: every stage time in /timing is measured (> 0), none written as 0", all(v > 0 for v in times.values()), str(times))
+    tm = lean.attrs["/timing"]
+    c.true("lean: the factorization's two phases in /timing add up to it (direct MUMPS interface)",
+           "factor_analysis" in tm and "factor_numeric" in tm
+           and abs(tm["factor_analysis"] + tm["factor_numeric"] - tm["numeric_factorization"]) <= 0.02 * tm["numeric_factorization"] + 1e-3, str(tm))
+    ph = re.search(r"factorization phases: analysis ([\d.]+) s .*, numeric ([\d.]+) s", lean.stdout)
+    c.true("lean: the summary shows the same phases", ph is not None and abs(float(ph.group(1)) - tm.get("factor_analysis", -1)) < 1e-3
+           and abs(float(ph.group(2)) - tm.get("factor_numeric", -1)) < 1e-3, ph.group(0) if ph else lean.stdout)
+    viapetsc = fr.run(CB + ["-invariants", "1,2,7", "-output_shapes", "false", "-cms_mumps_interface", "petsc"], ranks=np_)
+    c.true("lean, PETSc's MUMPS interface: no phases (not separable there), the factorization timed",
+           "factor_analysis" not in viapetsc.attrs["/timing"] and "factorization phases" not in viapetsc.stdout
+           and viapetsc.attrs["/timing"]["numeric_factorization"] > 0, str(viapetsc.attrs["/timing"]))
     st = re.search(r"stage times \[s\]:(.*)$", lean.stdout, re.M).group(1)
     c.true("lean: summary shows check skipped, not timed", " check " not in st and re.search(r"skipped.*: .*check", lean.stdout) is not None, st)
     inv = sorted(k for k in lean.data if k.startswith("/invariants/"))

@@ -219,6 +219,12 @@ static PetscErrorCode WriteAttributes(CmsH5 h5, CmsModel model, CmsReduction red
     PetscCall(CmsH5SetAttrReal(h5, "/timing", "total", 1, &v));
     v = red->factor_time;
     PetscCall(CmsH5SetAttrReal(h5, "/timing", "numeric_factorization", 1, &v));
+    if (red->factor_phases) { /* its two phases (direct MUMPS interface only) */
+      v = red->factor_analysis;
+      PetscCall(CmsH5SetAttrReal(h5, "/timing", "factor_analysis", 1, &v));
+      v = red->factor_numeric;
+      PetscCall(CmsH5SetAttrReal(h5, "/timing", "factor_numeric", 1, &v));
+    }
   }
   PetscCall(CmsH5SetAttrInt(h5, "/timing", "numeric_factorizations", 1, &red->nfactor));
   PetscFunctionReturn(0);

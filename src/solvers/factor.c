@@ -155,6 +155,15 @@ PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTim
   }
   f->factor_time = t1 - t0;
   f->nfactor     = 1;
+  if (f->mumps) { /* the two phases as rank 0 saw them (its factor_time is the one reported) */
+    PetscLogDouble t[2];
+
+    PetscCall(CmsMumpsGetTimes(f->mumps, &t[0], &t[1]));
+    PetscCallMPI(MPI_Bcast(t, 2, MPI_DOUBLE, 0, PetscObjectComm((PetscObject)A)));
+    f->phases        = PETSC_TRUE;
+    f->analysis_time = t[0];
+    f->numeric_time  = t[1];
+  }
   PetscCall(CmsStagePop(timer));
   PetscFunctionReturn(0);
 }

@@ -33,6 +33,7 @@ struct _n_CmsMumps {
   PetscSF        sf; /* leaves: MUMPS' solution rows on this rank; roots: PETSc's rows */
   PetscLayout    map;
   PetscBool      initialized;
+  PetscLogDouble t_analysis, t_numeric; /* seconds: set-up, ordering and analysis (JOB = -1, 1); numeric phase (JOB = 2) */
   char           prefix[64]; /* of the options, for messages */
 };
 
@@ -275,10 +276,12 @@ static PetscErrorCode MetisPermutation(CmsMumps mu, const char prefix[])
 
 PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMumps *mumps)
 {
-  CmsMumps mu;
-  PetscInt rend;
+  CmsMumps       mu;
+  PetscInt       rend;
+  PetscLogDouble t0, t1, t2;
 
   PetscFunctionBeginUser;
+  PetscCall(PetscTime(&t0));
   PetscCall(MumpsRegisterEvents());
   PetscCall(PetscNew(&mu));
   PetscCall(PetscStrncpy(mu->prefix, prefix ? prefix : "", sizeof(mu->prefix)));
@@ -332,9 +335,13 @@ PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMump
   PetscCall(PetscFree(mu->id.blkptr));
   mu->id.perm_in = NULL;
 
+  PetscCall(PetscTime(&t1));
   PetscCall(PetscLogEventBegin(CMS_EVENT_MUMPS_FACTOR, A, 0, 0, 0));
   PetscCall(MumpsRun(mu, 2, "MUMPS factorization"));
   PetscCall(PetscLogEventEnd(CMS_EVENT_MUMPS_FACTOR, A, 0, 0, 0));
+  PetscCall(PetscTime(&t2));
+  mu->t_analysis = t1 - t0;
+  mu->t_numeric  = t2 - t1;
   {
     PetscInt64 entries;
     PetscReal  flops;
@@ -355,6 +362,16 @@ PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMump
     for (PetscInt i = 0; i < mu->nloc; i++) mu->irhs[i] = (MUMPS_INT)(mu->rstart + i + 1);
   }
   *mumps = mu;
+  PetscFunctionReturn(0);
+}
+
+/* Seconds of the two phases of CmsMumpsCreate on this rank: the set-up, ordering and analysis
+   (everything before the numeric phase), and the numeric factorization (JOB = 2). */
+PetscErrorCode CmsMumpsGetTimes(CmsMumps mu, PetscLogDouble *analysis, PetscLogDouble *numeric)
+{
+  PetscFunctionBeginUser;
+  *analysis = mu->t_analysis;
+  *numeric  = mu->t_numeric;
   PetscFunctionReturn(0);
 }
 
