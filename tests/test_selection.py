@@ -141,9 +141,11 @@ def main():
     times = {k: v for k, v in lean.attrs["/timing"].items() if k not in ("skipped", "numeric_factorizations")}
     c.true("lean: every stage time in /timing is measured (> 0), none written as 0", all(v > 0 for v in times.values()), str(times))
     tm = lean.attrs["/timing"]
-    c.true("lean: the factorization's two phases in /timing add up to it (direct MUMPS interface)",
-           "factor_analysis" in tm and "factor_numeric" in tm
-           and abs(tm["factor_analysis"] + tm["factor_numeric"] - tm["numeric_factorization"]) <= 0.02 * tm["numeric_factorization"] + 1e-3, str(tm))
+    # both phases are sub-intervals of rank 0's factorization and make up most of it (the rest:
+    # creating the shell preconditioner and the KSP set-up)
+    c.true("lean: the factorization's two phases in /timing, within it and most of it (direct MUMPS interface)",
+           "factor_analysis" in tm and "factor_numeric" in tm and tm["factor_analysis"] > 0 and tm["factor_numeric"] > 0
+           and 0.5 * tm["numeric_factorization"] <= tm["factor_analysis"] + tm["factor_numeric"] <= tm["numeric_factorization"] + 1e-9, str(tm))
     ph = re.search(r"factorization phases: analysis ([\d.]+) s .*, numeric ([\d.]+) s", lean.stdout)
     c.true("lean: the summary shows the same phases", ph is not None and abs(float(ph.group(1)) - tm.get("factor_analysis", -1)) < 1e-3
            and abs(float(ph.group(2)) - tm.get("factor_numeric", -1)) < 1e-3, ph.group(0) if ph else lean.stdout)

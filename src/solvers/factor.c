@@ -153,16 +153,17 @@ PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTim
     }
     PetscCheck(nzero == 0 && nneg == nlag, PetscObjectComm((PetscObject)A), PETSC_ERR_MAT_CH_ZRPVT, "factorization of %s: the model is singular or not positive definite on its RBE3 constraints (%" PetscInt_FMT " negative and %" PetscInt_FMT " zero pivots, expected %" PetscInt_FMT " and 0): a free or under-supported part, a mechanism, or dependent RBE3 constraints", prefix, nneg, nzero, nlag);
   }
-  f->factor_time = t1 - t0;
-  f->nfactor     = 1;
-  if (f->mumps) { /* the two phases as rank 0 saw them (its factor_time is the one reported) */
-    PetscLogDouble t[2];
+  f->nfactor = 1;
+  { /* rank 0's times on every rank (the summary prints them, the ranks write the same attributes);
+       with the direct interface also its two phases, sub-intervals of [t0, t1] */
+    PetscLogDouble t[3] = {t1 - t0, 0, 0};
 
-    PetscCall(CmsMumpsGetTimes(f->mumps, &t[0], &t[1]));
-    PetscCallMPI(MPI_Bcast(t, 2, MPI_DOUBLE, 0, PetscObjectComm((PetscObject)A)));
-    f->phases        = PETSC_TRUE;
-    f->analysis_time = t[0];
-    f->numeric_time  = t[1];
+    if (f->mumps) PetscCall(CmsMumpsGetTimes(f->mumps, &t[1], &t[2]));
+    PetscCallMPI(MPI_Bcast(t, 3, MPI_DOUBLE, 0, PetscObjectComm((PetscObject)A)));
+    f->factor_time   = t[0];
+    f->phases        = (PetscBool)(f->mumps != NULL);
+    f->analysis_time = t[1];
+    f->numeric_time  = t[2];
   }
   PetscCall(CmsStagePop(timer));
   PetscFunctionReturn(0);
