@@ -224,15 +224,19 @@ PetscErrorCode CmsDofMapCheckGroups(CmsModel model);
    static solves (blocks of right-hand sides) and as the shift-invert operator of SLEPc.
    --------------------------------------------------------------------------------------- */
 typedef struct _n_CmsMumps *CmsMumps;
+/* The factorizations behind a reduction: count and rank 0's times (the same on every rank). */
+typedef struct {
+  PetscInt       n;                 /* numeric factorizations (one per CmsFactor, which must stay 1) */
+  PetscLogDouble total;             /* seconds, the analysis included */
+  PetscBool      phases;            /* analysis and numeric known (direct MUMPS interface only) */
+  PetscLogDouble analysis, numeric; /* its two parts: set-up, ordering, symbolic; the numeric phase */
+} CmsFactorTimes;
 typedef struct {
   KSP            ksp; /* PREONLY: PETSc's MUMPS Cholesky, or a shell around mumps */
   Mat            A;
   CmsMumps       mumps; /* MUMPS called directly (-cms_mumps_interface direct), or NULL */
-  PetscLogDouble factor_time; /* seconds of the numeric factorization */
-  PetscInt       nfactor;     /* numeric factorizations done (must stay 1) */
-  PetscBool      phases;      /* analysis_time and numeric_time known (direct MUMPS interface) */
-  PetscLogDouble analysis_time, numeric_time; /* the parts of factor_time (rank 0's) */
-  PetscInt       nlag;        /* RBE3 multiplier equations in A (0: A is SPD) */
+  CmsFactorTimes times;
+  PetscInt       nlag; /* RBE3 multiplier equations in A (0: A is SPD) */
 } CmsFactor;
 
 /* nlag > 0: A is the saddle-point matrix of a model with nlag RBE3 multipliers, positive definite
@@ -253,6 +257,8 @@ PetscErrorCode CmsMumpsDestroy(CmsMumps *mumps);
 /* X = A^{-1} B for dense B, X (same layout), in blocks of at most block_size columns. */
 PetscErrorCode CmsFactorMatSolve(CmsFactor *f, Mat B, Mat X, PetscInt block_size, const char what[]);
 PetscErrorCode CmsFactorDestroy(CmsFactor *f);
+/* acc += prev: the factorizations before acc's (a refactorization) counted with it. */
+void CmsFactorTimesAdd(CmsFactorTimes *acc, const CmsFactorTimes *prev);
 /* Y = A X for AIJ A and dense X (MatMatMult semantics for scall), one pass over A per chunk of
    columns; other matrix types fall back to MatMatMult. */
 PetscErrorCode CmsMatMatMult(Mat A, Mat X, MatReuse scall, Mat *Y);
@@ -358,10 +364,7 @@ struct _n_CmsReduction {
   PetscReal  *raw_resid;     /* eigensolver relative residual of raw normal modes */
   PetscInt    eig_its;
   PetscReal   shift;         /* shift used in the factorization, (rad/s)^2 */
-  PetscInt    nfactor;       /* numeric factorizations performed */
-  PetscLogDouble factor_time;
-  PetscBool      factor_phases; /* factor_analysis and factor_numeric known */
-  PetscLogDouble factor_analysis, factor_numeric;
+  CmsFactorTimes factor;     /* numeric factorizations performed and their times */
   /* projection */
   PetscReal *Khat, *Mhat; /* nr x nr, column-major, replicated */
   /* final basis */

@@ -217,16 +217,16 @@ static PetscErrorCode WriteAttributes(CmsH5 h5, CmsModel model, CmsReduction red
   {
     PetscReal v = t_total;
     PetscCall(CmsH5SetAttrReal(h5, "/timing", "total", 1, &v));
-    v = red->factor_time;
+    v = red->factor.total;
     PetscCall(CmsH5SetAttrReal(h5, "/timing", "numeric_factorization", 1, &v));
-    if (red->factor_phases) { /* its two phases (direct MUMPS interface only) */
-      v = red->factor_analysis;
+    if (red->factor.phases) { /* its two phases (direct MUMPS interface only) */
+      v = red->factor.analysis;
       PetscCall(CmsH5SetAttrReal(h5, "/timing", "factor_analysis", 1, &v));
-      v = red->factor_numeric;
+      v = red->factor.numeric;
       PetscCall(CmsH5SetAttrReal(h5, "/timing", "factor_numeric", 1, &v));
     }
   }
-  PetscCall(CmsH5SetAttrInt(h5, "/timing", "numeric_factorizations", 1, &red->nfactor));
+  PetscCall(CmsH5SetAttrInt(h5, "/timing", "numeric_factorizations", 1, &red->factor.n));
   PetscFunctionReturn(0);
 }
 

@@ -36,8 +36,8 @@ PetscErrorCode CmsSummaryPrint(MPI_Comm comm, CmsModel model, CmsReduction red, 
     PetscCall(CmsOutputDescribe(line, sizeof(line)));
     if (line[0]) PetscCall(PetscPrintf(comm, "  %s\n", line));
   }
-  PetscCall(PetscPrintf(comm, "  numeric factorizations: %" PetscInt_FMT " (%.3f s)\n", red->nfactor, red->factor_time));
-  if (red->factor_phases) PetscCall(PetscPrintf(comm, "  factorization phases: analysis %.3f s (set-up, ordering, symbolic), numeric %.3f s\n", red->factor_analysis, red->factor_numeric));
+  PetscCall(PetscPrintf(comm, "  numeric factorizations: %" PetscInt_FMT " (%.3f s)\n", red->factor.n, red->factor.total));
+  if (red->factor.phases) PetscCall(PetscPrintf(comm, "  factorization phases: analysis %.3f s (set-up, ordering, symbolic), numeric %.3f s\n", red->factor.analysis, red->factor.numeric));
   if (red->sturm_count >= 0) PetscCall(PetscPrintf(comm, "  -cms_fmax %g Hz: Sturm count %" PetscInt_FMT " eigenvalues below it, all computed\n", (double)red->fmax, red->sturm_count));
   if (red->shift != 0) PetscCall(PetscPrintf(comm, "  shift sigma = %.6e (rad/s)^2\n", (double)red->shift));
   PetscCall(PetscPrintf(comm, "  stage times [s]:"));

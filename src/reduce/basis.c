@@ -226,11 +226,7 @@ PetscErrorCode CmsReductionRecordRaw(CmsReduction red, PetscInt nb, PetscInt nr,
     }
     red->eig_its = eig->its;
   }
-  red->factor_time     = f->factor_time;
-  red->nfactor         = f->nfactor;
-  red->factor_phases   = f->phases;
-  red->factor_analysis = f->analysis_time;
-  red->factor_numeric  = f->numeric_time;
+  red->factor = f->times;
   PetscFunctionReturn(0);
 }
 

@@ -34,7 +34,7 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
   }
 
   PetscCall(CmsFactorCreate(Kii, "factor_", red->nlag, timer, &f));
-  PetscCall(CmsProgress(comm, "factorization of K_ii (%" PetscInt_FMT " DOF): %.2f s", ni, f.factor_time));
+  PetscCall(CmsProgress(comm, "factorization of K_ii (%" PetscInt_FMT " DOF): %.2f s", ni, f.times.total));
 
   /* constraint modes: K_ii Psi = -K_ib, in blocks of right-hand sides; the eigensolver's start
      block X0 rides along (K_ii^{-1} M_ii X0 in the same passes over the factor, one block solve

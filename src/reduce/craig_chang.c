@@ -256,19 +256,13 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
     PetscReal lref = ee.lambda[nm - 1], q = PetscAbsReal(sigma) / (lref + PetscAbsReal(sigma));
     PetscReal s2 = -PetscMax(0.1 * lref, 1e-5 * PetscAbsReal(sigma));
     if (q > 0.5 && s2 > sigma) {
-      PetscInt       nf = f.nfactor;
-      PetscLogDouble tf = f.factor_time, ta = f.analysis_time, tn = f.numeric_time;
-      PetscBool      ph = f.phases;
+      CmsFactorTimes first = f.times;
       PetscCall(CmsProgress(comm, "cc: the shift %g is large against the retained eigenvalues (lambda_%" PetscInt_FMT " = %g): the flexibility iteration would contract by %.3f per step; K - sigma' M factored again with sigma' = %g", (double)sigma, nm, (double)lref, (double)q, (double)s2));
       PetscCall(EPSDestroy(&eig.eps));
       PetscCall(CmsFactorDestroy(&f));
       PetscCall(MatDestroy(&A));
       PetscCall(CmsReductionFactorAt(red, s2, timer, &A, &f));
-      f.nfactor += nf;
-      f.factor_time += tf;
-      f.phases = (PetscBool)(f.phases && ph);
-      f.analysis_time += ta;
-      f.numeric_time += tn;
+      CmsFactorTimesAdd(&f.times, &first);
       sigma = s2;
     }
   }

@@ -119,9 +119,9 @@ PetscErrorCode CmsEigenSolve(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev,
     PetscCall(KSPGetPC(f->ksp, &pc));
     PetscCall(PCFactorGetMatrix(pc, &F1));
     PetscCall(PetscObjectStateGet((PetscObject)F1, &s1));
-    if (F1 != F || s1 != s0) f->nfactor++;
+    if (F1 != F || s1 != s0) f->times.n++;
   }
-  PetscCheck(f->nfactor == 1, comm, PETSC_ERR_PLIB, "the eigensolver refactored the shared matrix (%" PetscInt_FMT " factorizations)", f->nfactor);
+  PetscCheck(f->times.n == 1, comm, PETSC_ERR_PLIB, "the eigensolver refactored the shared matrix (%" PetscInt_FMT " factorizations)", f->times.n);
   PetscCall(EPSGetConverged(eps, &nconv));
   PetscCall(EPSGetIterationNumber(eps, &res->its));
   if (nconv < nev) PetscCall(EPSDestroy(&eps));

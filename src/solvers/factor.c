@@ -153,20 +153,29 @@ PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTim
     }
     PetscCheck(nzero == 0 && nneg == nlag, PetscObjectComm((PetscObject)A), PETSC_ERR_MAT_CH_ZRPVT, "factorization of %s: the model is singular or not positive definite on its RBE3 constraints (%" PetscInt_FMT " negative and %" PetscInt_FMT " zero pivots, expected %" PetscInt_FMT " and 0): a free or under-supported part, a mechanism, or dependent RBE3 constraints", prefix, nneg, nzero, nlag);
   }
-  f->nfactor = 1;
   { /* rank 0's times on every rank (the summary prints them, the ranks write the same attributes);
        with the direct interface also its two phases, sub-intervals of [t0, t1] */
     PetscLogDouble t[3] = {t1 - t0, 0, 0};
 
     if (f->mumps) PetscCall(CmsMumpsGetTimes(f->mumps, &t[1], &t[2]));
     PetscCallMPI(MPI_Bcast(t, 3, MPI_DOUBLE, 0, PetscObjectComm((PetscObject)A)));
-    f->factor_time   = t[0];
-    f->phases        = (PetscBool)(f->mumps != NULL);
-    f->analysis_time = t[1];
-    f->numeric_time  = t[2];
+    f->times.n        = 1;
+    f->times.total    = t[0];
+    f->times.phases   = (PetscBool)(f->mumps != NULL);
+    f->times.analysis = t[1];
+    f->times.numeric  = t[2];
   }
   PetscCall(CmsStagePop(timer));
   PetscFunctionReturn(0);
+}
+
+void CmsFactorTimesAdd(CmsFactorTimes *acc, const CmsFactorTimes *prev)
+{
+  acc->n += prev->n;
+  acc->total += prev->total;
+  acc->phases = (PetscBool)(acc->phases && prev->phases);
+  acc->analysis += prev->analysis;
+  acc->numeric += prev->numeric;
 }
 
 PetscErrorCode CmsFactorMatSolve(CmsFactor *f, Mat B, Mat X, PetscInt block_size, const char what[])
