@@ -19,7 +19,6 @@ PetscErrorCode CmsMeshPartition(PetscInt ne, const PetscInt eptr_in[], const Pet
 {
   idx_t     mne = (idx_t)ne, mnn = 0, np = (idx_t)nparts, objval;
   idx_t    *eptr, *eind, *ep, *npt, *vw;
-  PetscBool *seen;
   idx_t     options[METIS_NOPTIONS];
   PetscInt *cidx, nc = 0;
   int       status;
@@ -33,7 +32,7 @@ PetscErrorCode CmsMeshPartition(PetscInt ne, const PetscInt eptr_in[], const Pet
   PetscCheck(ne >= nparts, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "mesh has %" PetscInt_FMT " elements, fewer than the %d ranks", ne, (int)nparts);
   for (PetscInt e = 0; e < ne; e++) nc += CornerCount(eptr_in[e + 1] - eptr_in[e]);
   PetscCall(PetscMalloc5(ne + 1, &eptr, nc, &eind, ne, &ep, nn, &npt, nn, &cidx));
-  PetscCall(PetscMalloc2(nn, &vw, nn, &seen));
+  PetscCall(PetscMalloc1(nn, &vw));
   /* the vertices, numbered compactly in order of first appearance */
   for (PetscInt n = 0; n < nn; n++) cidx[n] = -1;
   eptr[0] = 0;
@@ -47,15 +46,15 @@ PetscErrorCode CmsMeshPartition(PetscInt ne, const PetscInt eptr_in[], const Pet
     eptr[e + 1] = eptr[e] + (idx_t)kc;
   }
   /* vertex weights: 24 for the vertex, and each mid-side node's 24 shared among the vertices of
-     the first element holding it (where it will go), so that all nodes balance, not only vertices */
+     the first element holding it (where it will go), so that all nodes balance, not only vertices;
+     a mid-side node counted is marked cidx = -2 (not a vertex either) */
   for (PetscInt v = 0; v < mnn; v++) vw[v] = 24;
-  for (PetscInt n = 0; n < nn; n++) seen[n] = (PetscBool)(cidx[n] >= 0);
   for (PetscInt e = 0; e < ne; e++) {
     PetscInt k0 = eptr_in[e], len = eptr_in[e + 1] - k0, kc = CornerCount(len);
     for (PetscInt k = kc; k < len; k++) {
       PetscInt n = eind_in[k0 + k];
-      if (seen[n]) continue;
-      seen[n] = PETSC_TRUE;
+      if (cidx[n] != -1) continue; /* a vertex (of another element), or counted */
+      cidx[n] = -2;
       for (PetscInt q = 0; q < kc; q++) vw[eind[eptr[e] + q]] += (idx_t)(24 / kc);
     }
   }
@@ -72,7 +71,7 @@ PetscErrorCode CmsMeshPartition(PetscInt ne, const PetscInt eptr_in[], const Pet
   for (PetscInt n = 0; n < nn; n++)
     if (npart[n] < 0) npart[n] = 0; /* in no element */
   PetscCall(PetscFree5(eptr, eind, ep, npt, cidx));
-  PetscCall(PetscFree2(vw, seen));
+  PetscCall(PetscFree(vw));
   PetscFunctionReturn(0);
 }
 
