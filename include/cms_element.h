@@ -88,6 +88,9 @@ PetscErrorCode CmsElemRbe3Fit(PetscInt n, const PetscReal x[], const PetscReal w
 /* C (6x3 row-major): the reference node's motion (u, theta) per unit displacement of a node of
    weight w at offset r from the reference point, C = Ainv w [I; [r]x]. */
 void CmsElemRbe3Coupling(const PetscReal Ainv[36], PetscReal w, const PetscReal r[3], PetscReal C[18]);
+/* Mid-edge nodes of quadratic types: local nodes first .. first + nmid - 1, node first + k on
+   the edge between vertices ends[k][0] and ends[k][1]; nmid = 0 for the other types. */
+PetscErrorCode CmsElemMidEdgeNodes(CmsElemType type, PetscInt *first, PetscInt *nmid, const PetscInt (**ends)[2]);
 /* Element faces (local node indices, corners first, then the mid-edge nodes of quadratic
    types): *nfaces faces with nfn[f] nodes at fnodes[f][0..nfn[f]-1]; ncorner[f] corners. */
 PetscErrorCode CmsElemFaces(CmsElemType type, PetscInt *nfaces, PetscInt ncorner[6], PetscInt nfn[6], PetscInt fnodes[6][8]);

@@ -245,6 +245,13 @@ PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTim
 PetscErrorCode CmsOrderingRegister(void);
 PetscErrorCode CmsMetisNDOrder(MPI_Comm comm, const char prefix[], PetscInt n, const PetscInt ia[], const PetscInt ja[], PetscInt perm[]);
 PetscErrorCode CmsMetisNDOptionsUsed(MPI_Comm comm, const char prefix[]);
+/* Ordering on the vertex graph of quadratic meshes (src/solvers/vertex_order.c): the mesh
+   tells each row of a matrix its "anchors", the rows of the same component at the two ends of
+   its edge for a mid-edge node (-1, -1 otherwise), 2 per local row in the matrix' numbering. */
+PetscErrorCode CmsMatSetOrderingAnchors(Mat A, const PetscInt anchors[]);
+PetscErrorCode CmsMatGetOrderingAnchors(Mat A, const PetscInt **anchors);
+PetscErrorCode CmsMatSubOrderingAnchors(Mat A, IS is, Mat S);
+PetscErrorCode CmsMatCopyOrderingAnchors(Mat A, Mat B);
 /* MUMPS called directly (src/solvers/mumps.c): one analysis and factorization of A (SYM = 1
    if spd, else 2), block solves with distributed right-hand sides and solution. */
 PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMumps *mumps);

@@ -10,6 +10,12 @@ directly, distributed right-hand sides and solution) against PETSc's MATSOLVERMU
    node) and without them give the same eigenvalues;
  - the METIS nested-dissection ordering handed to MUMPS as PERM_IN (-factor_mat_mumps_icntl_7 1,
    the pattern gathered on rank 0) gives the same eigenvalues on 1 and 2 ranks;
+ - the vertex-graph ordering (-factor_vertex_ordering: METIS ND of the vertices, every mid-edge
+   node right after its earlier endpoint, PERM_IN) gives the same eigenvalues as PORD on 1 and 2
+   ranks, for Craig-Bampton's K_ii (the mesh's anchors carried to the sub-matrix) and a free
+   modal run (K - sigma M) on tet10 and hex20; MUMPS used the given ordering; the vertices and
+   mid-edge nodes it found are those of the mesh file, counted independently here; it refuses
+   PETSc's interface and a second ordering (-factor_mat_mumps_icntl_7);
  - the SLEPc eigensolver through the direct interface (a PCSHELL around it) gives the same
    eigenvalues;
  - bad input: a MUMPS control the interface sets itself (-factor_mat_mumps_icntl_18), a
@@ -20,6 +26,7 @@ Singular models (mechanisms, the RBE3 inertia check) go through the default, dir
 test_bad_input."""
 import flexcms_run as fr  # first: it switches to an interpreter with h5py/numpy if needed
 import numpy as np
+import re
 
 E, NU, RHO = 2.1e11, 0.3, 7850.0
 
@@ -33,6 +40,61 @@ CASES = {
     "cc, 2 RBE2 spiders": bar("-spider", "end_a,end_b", "-interface", "end_a,end_b", "-cms_method", "cc", "-cms_nmodes", 6),
     "modal, 2 RBE3 spiders (saddle point)": bar("-spider", "end_a:rbe3,end_b:rbe3", "-cms_method", "modal", "-cms_nmodes", 10),
 }
+
+
+def solid_nodes(name):
+    """Vertices and mid-edge nodes of the tet10 (Gmsh type 11) and hex20 (type 17) elements of a
+    Gmsh 4.1 ASCII mesh file."""
+    first_mid = {11: 4, 17: 8}
+    lines = open(fr.mesh(name)).read().split("\n")
+    i = lines.index("$Elements") + 2
+    vert, mid = set(), set()
+    while i < len(lines) and lines[i] != "$EndElements":
+        _, _, etype, n = (int(x) for x in lines[i].split())
+        if etype in first_mid:
+            for line in lines[i + 1:i + 1 + n]:
+                f = [int(x) for x in line.split()][1:]
+                vert.update(f[:first_mid[etype]])
+                mid.update(f[first_mid[etype]:])
+        i += n + 1
+    return vert, mid
+
+
+def vertex_ordering_counts(stdout):
+    """(vertices, rows, rows on mid-edge nodes, of them placed after an endpoint, blocks so placed)
+    of the -info line of the vertex ordering, or None."""
+    m = re.search(r"vertex_ordering: METIS ND of (\d+) vertices, \d+ edges; (\d+) rows, (\d+) on mid-edge nodes, (\d+) of them in (\d+) blocks", stdout)
+    return tuple(int(g) for g in m.groups()) if m else None
+
+
+def test_vertex_ordering(c, ref_cb):
+    free = {"tet10": ["-mesh", fr.mesh("bar_tet10"), *fr.material(E, NU, RHO), "-cms_method", "modal", "-cms_nmodes", 8],
+            "hex20": ["-mesh", fr.mesh("cantilever_hex20"), *fr.material(E, NU, RHO), "-cms_method", "modal", "-cms_nmodes", 8]}
+    counts = {"tet10": solid_nodes("bar_tet10"), "hex20": solid_nodes("cantilever_hex20")}
+    for np_ in (1, 2):
+        v = fr.run([*CASES["cb, 2 RBE2 spiders"], "-factor_vertex_ordering", "-info"], ranks=np_, quiet=True)
+        c.less(f"vertex ordering, cb, {np_} rank(s): eigenvalues vs PORD", eigen_diff(eigenvalues(ref_cb), eigenvalues(v)), 1e-10, "another ordering, the same factor")
+        c.true(f"vertex ordering, cb, {np_} rank(s): MUMPS used the given ordering (INFOG(7) = 1)", "MUMPS: ordering 1 " in v.stdout,
+               [l for l in v.stdout.splitlines() if "MUMPS: ordering" in l][:1])
+        got = vertex_ordering_counts(v.stdout)
+        c.true(f"vertex ordering, cb, {np_} rank(s): K_ii's mid-edge rows are known (the anchors carried to the sub-matrix) and placed after an endpoint",
+               got is not None and got[0] > 0 and 0 < got[3] == got[2] < got[1], f"{got}")
+        for kind, args in free.items():
+            p = fr.run(args, ranks=np_, quiet=True)
+            v = fr.run([*args, "-factor_vertex_ordering", "-info"], ranks=np_, quiet=True)
+            c.less(f"vertex ordering, free {kind} modal (K - sigma M), {np_} rank(s): eigenvalues vs PORD", eigen_diff(eigenvalues(p), eigenvalues(v)), 1e-9,
+                   "another ordering, the same factor (rounding of a slender cantilever's factor)")
+            vert, mid = counts[kind]
+            got = vertex_ordering_counts(v.stdout)
+            c.equal(f"vertex ordering, free {kind}, {np_} rank(s): (rows, rows on mid-edge nodes) vs the mesh file", got and got[1:3], (3 * len(vert | mid), 3 * len(mid)),
+                    "every node free: each mid-edge row known by the mesh's anchors")
+            if kind == "tet10":  # no two nodes of this mesh share a pattern: every node its own block
+                c.equal(f"vertex ordering, free {kind}, {np_} rank(s): (vertices, mid-edge blocks) vs the mesh file", got and (got[0], got[4]), (len(vert), len(mid)))
+    for extra, what in ((["-cms_mumps_interface", "petsc"], "needs flexcms' MUMPS interface"), (["-factor_mat_mumps_icntl_7", 2], "both choose the ordering")):
+        bad = fr.run([*CASES["cb, 2 RBE2 spiders"], "-factor_vertex_ordering", *extra], ranks=2, quiet=True, expect_rc=None)
+        out = bad.stderr + bad.stdout
+        c.true(f"-factor_vertex_ordering with {' '.join(map(str, extra))}: exit 2, '{what}'", bad.rc == 2 and what in out and "-factor_vertex_ordering" in out,
+               f"exit {bad.rc}: {out.strip()[:200]}")
 
 
 def eigen_diff(a, b):
@@ -72,6 +134,7 @@ def main():
         nb = fr.run([*CASES["cb, 2 RBE2 spiders"], "-factor_mat_mumps_icntl_15", 0], ranks=np_, quiet=True)
         c.less(f"node blocks vs none (-factor_mat_mumps_icntl_15 0), {np_} rank(s): eigenvalues", eigen_diff(eigenvalues(nb), eigenvalues(b)), 1e-10,
                "another ordering, the same factor")
+    test_vertex_ordering(c, ref)
     s = fr.run([*CASES["cb, 2 RBE2 spiders"], "-fixed_eigensolver", "slepc"], ranks=2, quiet=True)
     c.less("SLEPc eigensolver through the direct interface, 2 ranks: eigenvalues vs block", eigen_diff(eigenvalues(ref), eigenvalues(s)), 1e-9,
            "two eigensolvers on one operator (tolerances 1e-8/1e-10 on residuals; eigenvalues to their square)")

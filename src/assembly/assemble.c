@@ -145,6 +145,38 @@ static void Congruence(PetscInt nk, PetscInt ng, const PetscReal T[], const Pets
     }
 }
 
+/* The ordering anchors of K (src/solvers/vertex_order.c): for every equation of a mid-edge node
+   of a quadratic solid owned here, the equations of the same component at the two ends of its
+   edge (-1 where an end is fixed or dependent); -1 for every other equation. */
+static PetscErrorCode SetOrderingAnchors(CmsModel model)
+{
+  PetscInt *anc;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(2 * model->neq + 1, &anc));
+  for (PetscInt k = 0; k < 2 * model->neq; k++) anc[k] = -1;
+  for (PetscInt e = 0; e < model->nelems; e++) {
+    PetscInt        first, nmid, nen = model->elem_ptr[e + 1] - model->elem_ptr[e], kc;
+    const PetscInt(*ends)[2], *eq = &model->elem_keq[model->elem_kptr[e]];
+
+    PetscCall(CmsElemMidEdgeNodes(model->elem_type[e], &first, &nmid, &ends));
+    if (!nmid || first + nmid > nen) continue;
+    kc = (model->elem_kptr[e + 1] - model->elem_kptr[e]) / nen;
+    for (PetscInt k = 0; k < nmid; k++)
+      for (PetscInt c = 0; c < kc; c++) {
+        PetscInt r = eq[(first + k) * kc + c] - model->eq_start;
+        if (eq[(first + k) * kc + c] < 0 || r < 0 || r >= model->neq) continue;
+        for (PetscInt t = 0; t < 2; t++) {
+          PetscInt a       = eq[ends[k][t] * kc + c];
+          anc[2 * r + t] = a >= 0 ? a : -1;
+        }
+      }
+  }
+  PetscCall(CmsMatSetOrderingAnchors(model->K, anc));
+  PetscCall(PetscFree(anc));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CmsModelAssemble(CmsModel model, CmsTimer *timer)
 {
   PetscReal     *Ke, *Me, *T, *W, *Kg, *Mg;
@@ -239,6 +271,7 @@ PetscErrorCode CmsModelAssemble(CmsModel model, CmsTimer *timer)
   PetscCall(MatSetOption(model->M, MAT_SYMMETRY_ETERNAL, PETSC_TRUE));
   PetscCallMPI(MPI_Allreduce(&mass, &model->mass_total, 1, MPIU_REAL, MPIU_SUM, model->comm));
   PetscCall(PetscFree6(Ke, Me, T, W, Kg, Mg));
+  PetscCall(SetOrderingAnchors(model));
   PetscCall(CmsStagePop(timer));
   PetscFunctionReturn(0);
 }

@@ -65,6 +65,21 @@ static const PetscReal ref_hex20[20][3] = {
   {1,  0,  1 }, /* 18: edge 5-6 */
   {0,  1,  1 }  /* 19: edge 6-7 */
 };
+/* vertex pairs of the hex20 edge nodes 8..19 (the order of ref_hex20) */
+static const PetscInt hex20_edges[12][2] = {
+  {0, 1},
+  {0, 3},
+  {0, 4},
+  {1, 2},
+  {1, 5},
+  {2, 3},
+  {2, 6},
+  {3, 7},
+  {4, 5},
+  {4, 7},
+  {5, 6},
+  {6, 7}
+};
 static const PetscReal ref_wedge6[6][3] = {
   {0, 0, -1},
   {1, 0, -1},
@@ -223,6 +238,23 @@ PetscErrorCode CmsElemTypeFromGmsh(PetscInt gmsh_type, CmsElemType *type, PetscB
     PetscCheck(gmsh_type >= 1 && gmsh_type <= GMSH_MAX_TYPE, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "unknown Gmsh element type %" PetscInt_FMT " (valid types are 1..%d)", gmsh_type, GMSH_MAX_TYPE);
     *type     = CMS_ELEM_NTYPES;
     *is_solid = PETSC_FALSE;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode CmsElemMidEdgeNodes(CmsElemType type, PetscInt *first, PetscInt *nmid, const PetscInt (**ends)[2])
+{
+  PetscFunctionBeginUser;
+  *first = *nmid = 0;
+  *ends          = NULL;
+  if (type == CMS_ELEM_TET10) {
+    *first = 4;
+    *nmid  = 6;
+    *ends  = tet10_edges;
+  } else if (type == CMS_ELEM_HEX20) {
+    *first = 8;
+    *nmid  = 12;
+    *ends  = hex20_edges;
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

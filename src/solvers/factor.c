@@ -62,6 +62,13 @@ static PetscErrorCode FactorPetsc(CmsFactor *f, const char prefix[])
   PC pc;
 
   PetscFunctionBeginUser;
+  {
+    char      opt[128];
+    PetscBool on = PETSC_FALSE;
+    PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%svertex_ordering", prefix));
+    PetscCall(PetscOptionsGetBool(NULL, NULL, opt, &on, NULL));
+    PetscCheck(!on, PetscObjectComm((PetscObject)f->A), PETSC_ERR_USER_INPUT, "%s needs flexcms' MUMPS interface (-cms_mumps_interface direct): PETSc's orders the matrix itself", opt);
+  }
   PetscCall(KSPGetPC(f->ksp, &pc));
   PetscCall(PCSetType(pc, PCCHOLESKY));
   PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));

@@ -9,14 +9,15 @@
    - a fill-reducing ordering of our own on 2+ ranks (-<prefix>mat_mumps_icntl_7 1): the pattern
      of the upper triangle is gathered on rank 0, METIS nested dissection orders its node graph
      (ordering.c) and MUMPS gets it as PERM_IN; PETSc hands MUMPS an ordering only for a
-     sequential LU. The default stays MUMPS' PORD (ICNTL(7) = 4), which gives less fill here.
+     sequential LU. The default stays MUMPS' PORD (ICNTL(7) = 4), which gives less fill here;
+   - the same for METIS ND of the mesh's vertex graph (-<prefix>vertex_ordering, vertex_order.c),
+     a cheaper analysis for more fill.
 
    The matrix is given as distributed triplets of its upper triangle (ICNTL(18) = 3), 1-based.
    Every MUMPS control can still be set with -<prefix>mat_mumps_icntl_<k> / _cntl_<k>, the names
    PETSc uses, except those this interface depends on (5, 18, 20, 21). */
-#include <dmumps_c.h>
 #include <petscsf.h>
-#include "flexcms.h"
+#include "vertex_order.h"
 
 #define ICNTL(k) icntl[(k) - 1]
 #define CNTL(k)  cntl[(k) - 1]
@@ -274,6 +275,59 @@ static PetscErrorCode MetisPermutation(CmsMumps mu, const char prefix[])
   PetscFunctionReturn(0);
 }
 
+/* PERM_IN on rank 0 from METIS nested dissection of the vertex graph (vertex_order.c) with
+   -<prefix>vertex_ordering, when the matrix carries the mesh's anchors and has mid-edge nodes;
+   MUMPS' own ordering otherwise. Call after NodeBlocks. */
+static PetscErrorCode VertexOrdering(CmsMumps mu, Mat A, const char prefix[])
+{
+  const PetscInt *anc;
+  char            opt[128];
+  PetscBool       on = PETSC_FALSE;
+  PetscInt        nz, nv = 0, na;
+  MUMPS_INT      *gi, *gj, *ga, *mine;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%svertex_ordering", prefix));
+  PetscCall(PetscOptionsGetBool(NULL, NULL, opt, &on, NULL));
+  if (on) {
+    char      opt7[128];
+    PetscBool set7;
+    PetscCall(PetscSNPrintf(opt7, sizeof(opt7), "-%smat_mumps_icntl_7", prefix));
+    PetscCall(PetscOptionsHasName(NULL, NULL, opt7, &set7));
+    PetscCheck(!set7, mu->comm, PETSC_ERR_USER_INPUT, "%s and %s both choose the ordering: give one", opt, opt7);
+  }
+  PetscCall(CmsMatGetOrderingAnchors(A, &anc));
+  if (!anc || !on) PetscFunctionReturn(0);
+  PetscCall(PetscLogEventBegin(CMS_EVENT_MUMPS_ORDER, 0, 0, 0, 0));
+  PetscCall(PetscMalloc1(2 * mu->nloc + 1, &mine));
+  for (PetscInt k = 0; k < 2 * mu->nloc; k++) mine[k] = (MUMPS_INT)anc[k];
+  PetscCall(GatherOnRoot(mu, (PetscInt)mu->id.nnz_loc, mu->irn, 0, &gi, &nz));
+  PetscCall(GatherOnRoot(mu, (PetscInt)mu->id.nnz_loc, mu->jcn, 0, &gj, &nz));
+  PetscCall(GatherOnRoot(mu, 2 * mu->nloc, mine, 0, &ga, &na));
+  PetscCall(PetscFree(mine));
+  if (gi) {
+    MUMPS_INT *perm_in, *bptr = mu->id.blkptr;
+    PetscInt   nblk = mu->id.ICNTL(15) == 1 ? (PetscInt)mu->id.nblk : mu->N;
+
+    if (mu->id.ICNTL(15) != 1) { /* every row its own block */
+      PetscCall(PetscMalloc1(mu->N + 1, &bptr));
+      for (PetscInt r = 0; r <= mu->N; r++) bptr[r] = (MUMPS_INT)(r + 1);
+    }
+    PetscCall(PetscMalloc1(mu->N, &perm_in));
+    PetscCall(CmsVertexPermutation(prefix, mu->N, nblk, bptr, nz, gi, gj, ga, perm_in, &nv));
+    if (bptr != mu->id.blkptr) PetscCall(PetscFree(bptr));
+    if (nv) mu->id.perm_in = perm_in;
+    else PetscCall(PetscFree(perm_in));
+  }
+  PetscCall(PetscFree(gi));
+  PetscCall(PetscFree(gj));
+  PetscCall(PetscFree(ga));
+  PetscCallMPI(MPI_Bcast(&nv, 1, MPIU_INT, 0, mu->comm));
+  if (nv) mu->id.ICNTL(7) = 1;
+  PetscCall(PetscLogEventEnd(CMS_EVENT_MUMPS_ORDER, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMumps *mumps)
 {
   CmsMumps       mu;
@@ -325,6 +379,7 @@ PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMump
     PetscCall(UpperTriplets(mu, A, (PetscBool)(mu->id.ICNTL(15) == 1), &nblk, &bsize));
     if (mu->id.ICNTL(7) == 1) PetscCall(MetisPermutation(mu, prefix));
     if (mu->id.ICNTL(15) == 1) PetscCall(NodeBlocks(mu, nblk, bsize));
+    PetscCall(VertexOrdering(mu, A, prefix));
     PetscCall(PetscFree(bsize));
   }
 
@@ -348,7 +403,7 @@ PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMump
     PetscInt   ordering;
 
     PetscCall(CmsMumpsGetStats(mu, &entries, &flops, &ordering));
-    PetscCall(PetscInfo(A, "MUMPS: ordering %" PetscInt_FMT " (1: METIS ND of flexcms), %" PetscInt64_FMT " entries in the factors, %g flops\n", ordering, entries, (double)flops));
+    PetscCall(PetscInfo(A, "MUMPS: ordering %" PetscInt_FMT " (1: flexcms' PERM_IN), %" PetscInt64_FMT " entries in the factors, %g flops\n", ordering, entries, (double)flops));
   }
   /* the triplets are no longer needed (no refactorization) */
   PetscCall(PetscFree3(mu->irn, mu->jcn, mu->a));

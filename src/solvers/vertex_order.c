@@ -1,0 +1,234 @@
+/* Fill-reducing ordering on the vertex graph of a quadratic mesh (-<prefix>vertex_ordering).
+
+   In a tet10 or hex20 mesh a mid-edge node m on the edge (u, w) couples only with the nodes of
+   the elements around that edge, all of which also couple with u and with w. Eliminated right
+   after the earlier of u and w, m therefore adds no fill to what that endpoint's elimination
+   makes: an ordering of the vertices alone extends to every node. The vertex graph is much
+   smaller than the node graph (7,834 vertices and 46,000 edges against 54,441 nodes and 1.35
+   million edges on the benchmark bar), so METIS nested dissection of it, gathered on rank 0,
+   takes 0.1 s where MUMPS' PORD on the node graph takes 0.6 s; MUMPS then gets the result as
+   PERM_IN and only does its symbolic analysis (0.15 s).
+
+   Not the default: on the benchmark bar the factors get 8 % more entries and 22 % more flops
+   than with PORD (METIS on the node graph does no better), which costs about what the shorter
+   analysis saves at 165,000 DOF on 1 and 2 ranks (bench/results/perf_s8_vertex.md). It pays
+   where the sequential analysis weighs more: many ranks on a model of moderate size. PORD
+   itself on the vertex graph gives 42 % more flops, and a dissection of the vertex graph with
+   PORD on each half is worse still (PORD's multisection needs the whole graph), so neither is
+   offered.
+
+   What a row is comes from the mesh, as "anchors" composed on the matrix
+   (CmsMatSetOrderingAnchors): per local row the two rows of the same component at the endpoints
+   of its edge, or -1 for a vertex (or any node that is not a mid-edge node: beam and spider
+   nodes, linear elements, RBE3 multipliers). A matrix without anchors, or whose anchors name no
+   mid-edge node, is left to MUMPS' own ordering. */
+#include <petscsf.h>
+#include "vertex_order.h"
+
+#define CMS_ANCHORS_KEY "CmsOrderingAnchors"
+
+PetscErrorCode CmsMatSetOrderingAnchors(Mat A, const PetscInt anchors[])
+{
+  PetscContainer c;
+  PetscInt       m, *copy;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetLocalSize(A, &m, NULL));
+  PetscCall(PetscMalloc1(2 * m + 1, &copy));
+  PetscCall(PetscArraycpy(copy, anchors, 2 * m));
+  PetscCall(PetscContainerCreate(PETSC_COMM_SELF, &c));
+  PetscCall(PetscContainerSetPointer(c, copy));
+  PetscCall(PetscContainerSetUserDestroy(c, PetscContainerUserDestroyDefault));
+  PetscCall(PetscObjectCompose((PetscObject)A, CMS_ANCHORS_KEY, (PetscObject)c));
+  PetscCall(PetscContainerDestroy(&c));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsMatGetOrderingAnchors(Mat A, const PetscInt **anchors)
+{
+  PetscContainer c = NULL;
+  void          *p = NULL;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectQuery((PetscObject)A, CMS_ANCHORS_KEY, (PetscObject *)&c));
+  if (c) PetscCall(PetscContainerGetPointer(c, &p));
+  *anchors = (const PetscInt *)p;
+  PetscFunctionReturn(0);
+}
+
+/* The anchors of S = A(is, is) (is: local rows of A, ascending; S: rows in the same order) in
+   S's numbering; an anchor outside is becomes -1. Nothing if A has none. */
+PetscErrorCode CmsMatSubOrderingAnchors(Mat A, IS is, Mat S)
+{
+  const PetscInt *anc, *idx;
+  PetscInt        m, ns, rstart, sstart, nleaf = 0, *sidx, *remote, *leafval, *sub;
+  PetscLayout     map;
+  PetscSF         sf;
+
+  PetscFunctionBeginUser;
+  PetscCall(CmsMatGetOrderingAnchors(A, &anc));
+  if (!anc) PetscFunctionReturn(0);
+  PetscCall(MatGetLocalSize(A, &m, NULL));
+  PetscCall(MatGetOwnershipRange(A, &rstart, NULL));
+  PetscCall(MatGetOwnershipRange(S, &sstart, NULL));
+  PetscCall(ISGetLocalSize(is, &ns));
+  PetscCall(ISGetIndices(is, &idx));
+  /* sidx: S's row of each local row of A, -1 outside is */
+  PetscCall(PetscMalloc1(m + 1, &sidx));
+  for (PetscInt r = 0; r < m; r++) sidx[r] = -1;
+  for (PetscInt i = 0; i < ns; i++) sidx[idx[i] - rstart] = sstart + i;
+  /* the anchors' S rows, fetched from their owners */
+  for (PetscInt i = 0; i < ns; i++)
+    for (PetscInt t = 0; t < 2; t++) nleaf += (anc[2 * (idx[i] - rstart) + t] >= 0);
+  PetscCall(PetscMalloc3(nleaf + 1, &remote, nleaf + 1, &leafval, 2 * ns + 1, &sub));
+  nleaf = 0;
+  for (PetscInt i = 0; i < ns; i++)
+    for (PetscInt t = 0; t < 2; t++) {
+      PetscInt a = anc[2 * (idx[i] - rstart) + t];
+      if (a >= 0) remote[nleaf++] = a;
+    }
+  PetscCall(MatGetLayouts(A, &map, NULL));
+  PetscCall(PetscSFCreate(PetscObjectComm((PetscObject)A), &sf));
+  PetscCall(PetscSFSetGraphLayout(sf, map, nleaf, NULL, PETSC_COPY_VALUES, remote));
+  PetscCall(PetscSFBcastBegin(sf, MPIU_INT, sidx, leafval, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(sf, MPIU_INT, sidx, leafval, MPI_REPLACE));
+  PetscCall(PetscSFDestroy(&sf));
+  nleaf = 0;
+  for (PetscInt i = 0; i < ns; i++)
+    for (PetscInt t = 0; t < 2; t++) sub[2 * i + t] = anc[2 * (idx[i] - rstart) + t] >= 0 ? leafval[nleaf++] : -1;
+  PetscCall(ISRestoreIndices(is, &idx));
+  PetscCall(CmsMatSetOrderingAnchors(S, sub));
+  PetscCall(PetscFree3(remote, leafval, sub));
+  PetscCall(PetscFree(sidx));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsMatCopyOrderingAnchors(Mat A, Mat B)
+{
+  const PetscInt *anc;
+
+  PetscFunctionBeginUser;
+  PetscCall(CmsMatGetOrderingAnchors(A, &anc));
+  if (anc) PetscCall(CmsMatSetOrderingAnchors(B, anc));
+  PetscFunctionReturn(0);
+}
+
+/* perm_in (1-based pivot position of every row, as MUMPS' PERM_IN) from the gathered pattern:
+   nz 1-based triplets gi/gj of the upper triangle of an N-row matrix, its rows in nblk blocks
+   (bptr: 1-based block starts, nblk + 1 entries; rows with identical patterns, a node's DOFs)
+   and the rows' anchors (2 N, 0-based, -1 none). *nvert: vertices ordered (0: no mid-edge
+   node, perm_in untouched). */
+PetscErrorCode CmsVertexPermutation(const char prefix[], PetscInt N, PetscInt nblk, const MUMPS_INT bptr[], PetscInt nz, const MUMPS_INT gi[], const MUMPS_INT gj[], const MUMPS_INT anc[], MUMPS_INT perm_in[], PetscInt *nvert)
+{
+  PetscInt *blk, *vid, *ends, *deg, *ia, *ja, *mark, *pos, *key, *cnt, *order, nv = 0, nmid = 0, ne = 0;
+
+  PetscFunctionBeginUser;
+  *nvert = 0;
+  PetscCall(PetscMalloc4(N, &blk, nblk, &vid, 2 * nblk, &ends, nblk, &key));
+  for (PetscInt b = 0; b < nblk; b++)
+    for (PetscInt r = bptr[b] - 1; r < bptr[b + 1] - 1; r++) blk[r] = b;
+  /* a block is a mid-edge node if its first row has an anchor in another block (a block can
+     hold several nodes with one pattern, e.g. a corner and its edge node in a mesh one element
+     thick: it is then ordered as a vertex) */
+  for (PetscInt b = 0; b < nblk; b++) {
+    PetscInt r = bptr[b] - 1;
+    for (PetscInt t = 0; t < 2; t++) {
+      PetscInt a = anc[2 * r + t];
+      ends[2 * b + t] = (a >= 0 && a < N && blk[a] != b) ? blk[a] : -1;
+    }
+    vid[b] = (ends[2 * b] < 0 && ends[2 * b + 1] < 0) ? 0 : -1;
+  }
+  /* endpoints must be vertices; a mid-edge node without one is a vertex itself */
+  for (PetscInt b = 0; b < nblk; b++) {
+    if (!vid[b]) continue;
+    for (PetscInt t = 0; t < 2; t++)
+      if (ends[2 * b + t] >= 0 && vid[ends[2 * b + t]]) ends[2 * b + t] = -1;
+    if (ends[2 * b] < 0 && ends[2 * b + 1] < 0) vid[b] = 0;
+  }
+  for (PetscInt b = 0; b < nblk; b++) {
+    if (!vid[b]) vid[b] = nv++;
+    else nmid++;
+  }
+  if (!nmid) {
+    PetscCall(PetscFree4(blk, vid, ends, key));
+    PetscFunctionReturn(0);
+  }
+  /* the vertex graph: blocks coupled in the pattern, both vertices */
+  PetscCall(PetscCalloc1(nv + 1, &deg));
+  for (PetscInt k = 0; k < nz; k++) {
+    PetscInt bi = blk[gi[k] - 1], bj = blk[gj[k] - 1];
+    if (bi != bj && vid[bi] >= 0 && vid[bj] >= 0) {
+      deg[vid[bi] + 1]++;
+      deg[vid[bj] + 1]++;
+    }
+  }
+  for (PetscInt v = 0; v < nv; v++) deg[v + 1] += deg[v];
+  PetscCall(PetscMalloc1(deg[nv] + 1, &ja));
+  PetscCall(PetscMalloc3(nv + 1, &ia, nv, &mark, nv, &pos));
+  for (PetscInt v = 0; v <= nv; v++) ia[v] = deg[v];
+  for (PetscInt k = 0; k < nz; k++) {
+    PetscInt bi = blk[gi[k] - 1], bj = blk[gj[k] - 1];
+    if (bi != bj && vid[bi] >= 0 && vid[bj] >= 0) {
+      ja[deg[vid[bi]]++] = vid[bj];
+      ja[deg[vid[bj]]++] = vid[bi];
+    }
+  }
+  /* without duplicates (a node pair appears once per pair of components) */
+  for (PetscInt v = 0; v < nv; v++) mark[v] = -1;
+  for (PetscInt v = 0, q0 = 0; v < nv; v++) {
+    PetscInt start = ne;
+    for (PetscInt q = q0; q < ia[v + 1]; q++)
+      if (mark[ja[q]] != v) {
+        mark[ja[q]] = v;
+        ja[ne++]    = ja[q];
+      }
+    q0        = ia[v + 1];
+    ia[v]     = start;
+  }
+  ia[nv] = ne;
+  PetscCall(PetscFree(deg));
+  {
+    PetscInt nanc = 0, nrmid = 0; /* rows with anchors; rows placed after an endpoint */
+    for (PetscInt r = 0; r < N; r++) {
+      nanc += (anc[2 * r] >= 0 || anc[2 * r + 1] >= 0);
+      nrmid += (vid[blk[r]] < 0);
+    }
+    PetscCall(PetscInfo(NULL, "%svertex_ordering: METIS ND of %" PetscInt_FMT " vertices, %" PetscInt_FMT " edges; %" PetscInt_FMT " rows, %" PetscInt_FMT " on mid-edge nodes, %" PetscInt_FMT " of them in %" PetscInt_FMT " blocks after an endpoint\n", prefix, nv, ne / 2, N, nanc, nrmid, nmid));
+  }
+  PetscCall(PetscMalloc1(nblk, &order));
+  {
+    PetscInt *perm;
+    PetscCall(PetscMalloc1(nv, &perm));
+    PetscCall(CmsMetisNDOrder(PETSC_COMM_SELF, prefix, nv, ia, ja, perm));
+    for (PetscInt k = 0; k < nv; k++) pos[perm[k]] = k;
+    PetscCall(PetscFree(perm));
+  }
+  /* keys: vertex v at 2 pos[v]; a mid-edge node right after its earlier endpoint */
+  for (PetscInt b = 0; b < nblk; b++) {
+    if (vid[b] >= 0) key[b] = 2 * pos[vid[b]];
+    else {
+      PetscInt p = PETSC_MAX_INT;
+      for (PetscInt t = 0; t < 2; t++)
+        if (ends[2 * b + t] >= 0) p = PetscMin(p, pos[vid[ends[2 * b + t]]]);
+      key[b] = 2 * p + 1;
+    }
+  }
+  /* counting sort of the blocks by key (stable), then the rows of each block in order */
+  PetscCall(PetscCalloc1(2 * nv + 2, &cnt));
+  for (PetscInt b = 0; b < nblk; b++) cnt[key[b] + 1]++;
+  for (PetscInt k = 0; k < 2 * nv + 1; k++) cnt[k + 1] += cnt[k];
+  for (PetscInt b = 0; b < nblk; b++) order[cnt[key[b]]++] = b;
+  {
+    MUMPS_INT p = 0;
+    for (PetscInt k = 0; k < nblk; k++)
+      for (PetscInt r = bptr[order[k]] - 1; r < bptr[order[k] + 1] - 1; r++) perm_in[r] = ++p;
+    PetscCheck(p == N, PETSC_COMM_SELF, PETSC_ERR_PLIB, "vertex ordering: %d of %" PetscInt_FMT " rows placed", (int)p, N);
+  }
+  *nvert = nv;
+  PetscCall(PetscFree(cnt));
+  PetscCall(PetscFree(order));
+  PetscCall(PetscFree(ja));
+  PetscCall(PetscFree3(ia, mark, pos));
+  PetscCall(PetscFree4(blk, vid, ends, key));
+  PetscFunctionReturn(0);
+}

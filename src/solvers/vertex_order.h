@@ -1,0 +1,6 @@
+/* The vertex-graph ordering's entry point for the direct MUMPS interface (vertex_order.c). */
+#pragma once
+#include <dmumps_c.h>
+#include "flexcms.h"
+
+PetscErrorCode CmsVertexPermutation(const char prefix[], PetscInt N, PetscInt nblk, const MUMPS_INT bptr[], PetscInt nz, const MUMPS_INT gi[], const MUMPS_INT gj[], const MUMPS_INT anc[], MUMPS_INT perm_in[], PetscInt *nvert);
