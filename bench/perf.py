@@ -56,6 +56,8 @@ VARIANTS = {  # options, or (options, environment)
     "default": [],
     "petsc_mumps": ["-cms_mumps_interface", "petsc"],  # PETSc's MATSOLVERMUMPS instead of the direct interface
     "no_blocks": ["-factor_mat_mumps_icntl_15", "0"],  # MUMPS analysis without the node blocks
+    "pord": ["-factor_vertex_ordering", "0"],  # MUMPS' PORD instead of the vertex ordering (the default on 2+ ranks)
+    "vertex_ordering": ["-factor_vertex_ordering"],  # the vertex ordering on 1 rank too
     "ompi_default": ([], {"FLEXCMS_MPI_DEFAULTS": "0"}),  # Open MPI's own transport selection (UCX probe)
     "basis80": ["-fixed_block_ncv", "80"],  # the block eigensolver's earlier default basis (2 nev + 5 b)
     "own_start": ["-fixed_block_start_shared", "false"],  # the start block solved by the eigensolver, not with the constraint modes

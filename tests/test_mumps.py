@@ -10,12 +10,15 @@ directly, distributed right-hand sides and solution) against PETSc's MATSOLVERMU
    node) and without them give the same eigenvalues;
  - the METIS nested-dissection ordering handed to MUMPS as PERM_IN (-factor_mat_mumps_icntl_7 1,
    the pattern gathered on rank 0) gives the same eigenvalues on 1 and 2 ranks;
- - the vertex-graph ordering (-factor_vertex_ordering: METIS ND of the vertices, every mid-edge
-   node right after its earlier endpoint, PERM_IN) gives the same eigenvalues as PORD on 1 and 2
-   ranks, for Craig-Bampton's K_ii (the mesh's anchors carried to the sub-matrix) and a free
+ - the vertex-graph ordering (-factor_vertex_ordering, the default on 2+ ranks: METIS ND of the
+   vertices, every mid-edge node right after its earlier endpoint, PERM_IN; PORD on 1 rank and
+   with -factor_vertex_ordering 0) gives the same eigenvalues as PORD on 1 and 2 ranks, for Craig-Bampton's K_ii (the mesh's anchors carried to the sub-matrix) and a free
    modal run (K - sigma M) on tet10 and hex20; MUMPS used the given ordering; the vertices and
    mid-edge nodes it found are those of the mesh file, counted independently here; it refuses
    PETSc's interface and a second ordering (-factor_mat_mumps_icntl_7);
+ - a workspace too small for MUMPS' numeric phase (its estimate, plus ICNTL(14) = 20 %, falls
+   short now and then on 3 ranks) is retried with twice the relaxation: six 3-rank runs of a
+   small cube all succeed with the eigenvalues of a run with ICNTL(14) = 60;
  - the SLEPc eigensolver through the direct interface (a PCSHELL around it) gives the same
    eigenvalues;
  - bad input: a MUMPS control the interface sets itself (-factor_mat_mumps_icntl_18), a
@@ -80,7 +83,7 @@ def test_vertex_ordering(c, ref_cb):
         c.true(f"vertex ordering, cb, {np_} rank(s): K_ii's mid-edge rows are known (the anchors carried to the sub-matrix) and placed after an endpoint",
                got is not None and got[0] > 0 and 0 < got[3] == got[2] < got[1], f"{got}")
         for kind, args in free.items():
-            p = fr.run(args, ranks=np_, quiet=True)
+            p = fr.run([*args, "-factor_vertex_ordering", "0"], ranks=np_, quiet=True)
             v = fr.run([*args, "-factor_vertex_ordering", "-info"], ranks=np_, quiet=True)
             c.less(f"vertex ordering, free {kind} modal (K - sigma M), {np_} rank(s): eigenvalues vs PORD", eigen_diff(eigenvalues(p), eigenvalues(v)), 1e-9,
                    "another ordering, the same factor (rounding of a slender cantilever's factor)")
@@ -90,6 +93,10 @@ def test_vertex_ordering(c, ref_cb):
                     "every node free: each mid-edge row known by the mesh's anchors")
             if kind == "tet10":  # no two nodes of this mesh share a pattern: every node its own block
                 c.equal(f"vertex ordering, free {kind}, {np_} rank(s): (vertices, mid-edge blocks) vs the mesh file", got and (got[0], got[4]), (len(vert), len(mid)))
+    for np_, extra, used in ((1, [], 4), (2, [], 1), (2, ["-factor_vertex_ordering", "0"], 4), (1, ["-factor_vertex_ordering"], 1)):
+        d = fr.run([*CASES["cb, 2 RBE2 spiders"], *extra, "-info"], ranks=np_, quiet=True)
+        c.true(f"{' '.join(extra) or 'default'}, {np_} rank(s): MUMPS ordering {used} ({'the vertex ordering' if used == 1 else 'PORD'})",
+               f"MUMPS: ordering {used} " in d.stdout, [l for l in d.stdout.splitlines() if "MUMPS: ordering" in l][:1])
     for extra, what in ((["-cms_mumps_interface", "petsc"], "needs flexcms' MUMPS interface"), (["-factor_mat_mumps_icntl_7", 2], "both choose the ordering")):
         bad = fr.run([*CASES["cb, 2 RBE2 spiders"], "-factor_vertex_ordering", *extra], ranks=2, quiet=True, expect_rc=None)
         out = bad.stderr + bad.stdout
@@ -135,6 +142,19 @@ def main():
         c.less(f"node blocks vs none (-factor_mat_mumps_icntl_15 0), {np_} rank(s): eigenvalues", eigen_diff(eigenvalues(nb), eigenvalues(b)), 1e-10,
                "another ordering, the same factor")
     test_vertex_ordering(c, ref)
+    # MUMPS' workspace estimate falls short now and then on 3 ranks for this small cube with the
+    # vertex ordering (dynamic scheduling: 5 of 12 runs by hand): the interface repeats the
+    # numeric phase with twice the memory relaxation
+    cube = ["-mesh", fr.mesh("cube_tet10"), *fr.material(E, NU, RHO), "-fix", "xmin", "-cms_method", "modal", "-cms_nmodes", 2]
+    wide = fr.run([*cube, "-factor_mat_mumps_icntl_14", 60], ranks=3, quiet=True)
+    retried = 0
+    for k in range(6):
+        r = fr.run([*cube, "-info"], ranks=3, quiet=True, expect_rc=None)
+        retried += "again with 40" in r.stdout
+        c.true(f"cube, 3 ranks, run {k + 1}: factorization succeeds (a short workspace estimate is retried)", r.rc == 0, f"exit {r.rc}: {r.stderr.strip()[:200]}")
+        if r.rc == 0:
+            c.less(f"cube, 3 ranks, run {k + 1}: eigenvalues vs ICNTL(14) = 60", eigen_diff(eigenvalues(wide), eigenvalues(r)), 1e-10)
+    print(f"  (the retry was needed in {retried} of 6 runs)")
     s = fr.run([*CASES["cb, 2 RBE2 spiders"], "-fixed_eigensolver", "slepc"], ranks=2, quiet=True)
     c.less("SLEPc eigensolver through the direct interface, 2 ranks: eigenvalues vs block", eigen_diff(eigenvalues(ref), eigenvalues(s)), 1e-9,
            "two eigensolvers on one operator (tolerances 1e-8/1e-10 on residuals; eigenvalues to their square)")

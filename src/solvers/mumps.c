@@ -51,14 +51,12 @@ static PetscErrorCode MumpsRegisterEvents(void)
   PetscFunctionReturn(0);
 }
 
-/* One MUMPS call; INFOG(1) < 0 is an error named by phase, with the usual causes. */
-static PetscErrorCode MumpsRun(CmsMumps mu, MUMPS_INT job, const char what[])
+/* INFOG(1) < 0 of the last MUMPS call is an error named by phase, with the usual causes. */
+static PetscErrorCode MumpsCheck(CmsMumps mu, const char what[])
 {
   int e1, e2;
 
   PetscFunctionBeginUser;
-  mu->id.job = job;
-  dmumps_c(&mu->id);
   e1 = (int)mu->id.INFOG(1);
   e2 = (int)mu->id.INFOG(2);
   if (e1 >= 0) PetscFunctionReturn(0);
@@ -67,6 +65,43 @@ static PetscErrorCode MumpsRun(CmsMumps mu, MUMPS_INT job, const char what[])
   PetscCheck(e1 != -19, mu->comm, PETSC_ERR_MEM, "%s: the memory MUMPS may use (-%smat_mumps_icntl_23, %d MB) is too small (INFOG(1) = -19, INFOG(2) = %d)", what, mu->prefix, (int)mu->id.ICNTL(23), e2);
   PetscCheck(e1 != -13, mu->comm, PETSC_ERR_MEM, "%s: MUMPS could not allocate %d %s (INFOG(1) = -13): out of memory", what, e2 < 0 ? -e2 : e2, e2 < 0 ? "million entries" : "entries");
   SETERRQ(mu->comm, PETSC_ERR_LIB, "%s: MUMPS failed with INFOG(1) = %d, INFOG(2) = %d (see the MUMPS users' guide, section 8)", what, e1, e2);
+}
+
+/* One MUMPS call, checked. */
+static PetscErrorCode MumpsRun(CmsMumps mu, MUMPS_INT job, const char what[])
+{
+  PetscFunctionBeginUser;
+  mu->id.job = job;
+  dmumps_c(&mu->id);
+  PetscCall(MumpsCheck(mu, what));
+  PetscFunctionReturn(0);
+}
+
+/* The numeric phase (JOB = 2). MUMPS' workspace is its analysis' estimate plus ICNTL(14) percent;
+   the estimate can fall short when slaves of parallel fronts receive their blocks in another
+   order than assumed (seen with 3 ranks on a small cube: INFOG(1) = -9, 5,496 entries short at
+   20 %). Then the factorization is repeated with twice the relaxation, up to 3 times, unless the
+   user chose ICNTL(14) (her choice stands; the error names it). */
+static PetscErrorCode MumpsFactorNumeric(CmsMumps mu)
+{
+  char      opt[128];
+  PetscBool user;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%smat_mumps_icntl_14", mu->prefix));
+  PetscCall(PetscOptionsHasName(NULL, NULL, opt, &user));
+  for (PetscInt retry = 0;; retry++) {
+    int e1;
+
+    mu->id.job = 2;
+    dmumps_c(&mu->id);
+    e1 = (int)mu->id.INFOG(1);
+    if (user || retry == 3 || !(e1 == -8 || e1 == -9 || e1 == -14 || e1 == -15 || e1 == -17 || e1 == -20)) break;
+    PetscCall(PetscInfo(NULL, "MUMPS factorization (-%s): workspace too small (INFOG(1) = %d, INFOG(2) = %d) with ICNTL(14) = %d: again with %d\n", mu->prefix, e1, (int)mu->id.INFOG(2), (int)mu->id.ICNTL(14), 2 * (int)mu->id.ICNTL(14)));
+    mu->id.ICNTL(14) *= 2;
+  }
+  PetscCall(MumpsCheck(mu, "MUMPS factorization"));
+  PetscFunctionReturn(0);
 }
 
 /* User controls under the names PETSc's interface reads; the ones this interface sets itself
@@ -276,25 +311,30 @@ static PetscErrorCode MetisPermutation(CmsMumps mu, const char prefix[])
 }
 
 /* PERM_IN on rank 0 from METIS nested dissection of the vertex graph (vertex_order.c) with
-   -<prefix>vertex_ordering, when the matrix carries the mesh's anchors and has mid-edge nodes;
-   MUMPS' own ordering otherwise. Call after NodeBlocks. */
+   -<prefix>vertex_ordering (default on 2+ ranks), when the matrix carries the mesh's anchors and
+   has mid-edge nodes; MUMPS' own ordering otherwise. Call after NodeBlocks. */
 static PetscErrorCode VertexOrdering(CmsMumps mu, Mat A, const char prefix[])
 {
   const PetscInt *anc;
-  char            opt[128];
-  PetscBool       on = PETSC_FALSE;
+  char            opt[128], opt7[128];
+  PetscBool       on, set, set7;
+  PetscMPIInt     size;
   PetscInt        nz, nv = 0, na;
   MUMPS_INT      *gi, *gj, *ga, *mine;
 
   PetscFunctionBeginUser;
+  /* default on 2+ ranks: MUMPS' PORD analysis is sequential, and with the vertex ordering's tree
+     the numeric phase runs better in parallel despite more flops (README "Performance"); on one
+     rank PORD's smaller factors are as fast and take less memory */
+  PetscCallMPI(MPI_Comm_size(mu->comm, &size));
+  on = (PetscBool)(size > 1);
   PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%svertex_ordering", prefix));
-  PetscCall(PetscOptionsGetBool(NULL, NULL, opt, &on, NULL));
-  if (on) {
-    char      opt7[128];
-    PetscBool set7;
-    PetscCall(PetscSNPrintf(opt7, sizeof(opt7), "-%smat_mumps_icntl_7", prefix));
-    PetscCall(PetscOptionsHasName(NULL, NULL, opt7, &set7));
-    PetscCheck(!set7, mu->comm, PETSC_ERR_USER_INPUT, "%s and %s both choose the ordering: give one", opt, opt7);
+  PetscCall(PetscOptionsGetBool(NULL, NULL, opt, &on, &set));
+  PetscCall(PetscSNPrintf(opt7, sizeof(opt7), "-%smat_mumps_icntl_7", prefix));
+  PetscCall(PetscOptionsHasName(NULL, NULL, opt7, &set7));
+  if (set7) { /* the user's MUMPS ordering */
+    PetscCheck(!(set && on), mu->comm, PETSC_ERR_USER_INPUT, "%s and %s both choose the ordering: give one", opt, opt7);
+    on = PETSC_FALSE;
   }
   PetscCall(CmsMatGetOrderingAnchors(A, &anc));
   if (!anc || !on) PetscFunctionReturn(0);
@@ -392,7 +432,7 @@ PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMump
 
   PetscCall(PetscTime(&t1));
   PetscCall(PetscLogEventBegin(CMS_EVENT_MUMPS_FACTOR, A, 0, 0, 0));
-  PetscCall(MumpsRun(mu, 2, "MUMPS factorization"));
+  PetscCall(MumpsFactorNumeric(mu));
   PetscCall(PetscLogEventEnd(CMS_EVENT_MUMPS_FACTOR, A, 0, 0, 0));
   PetscCall(PetscTime(&t2));
   mu->t_analysis = t1 - t0;

@@ -29,6 +29,8 @@ typedef struct {
      (gi, gj: first row of the column group, ga: alpha); nrest other rows (rrow) */
   PetscInt     ng, nrest, *grow, *gi, *gj, *rrow;
   PetscScalar *ga;
+  PetscInt     nnz_skipped; /* CSR entries of the node-block rows not multiplied (zeros and the
+                               two components that alpha I_3 leaves out), for the flop count */
 } SpmmCtx;
 
 static PetscErrorCode SpmmCtxDestroy(void *ptr)
@@ -118,6 +120,7 @@ static PetscErrorCode KronAnalyse(PetscInt m, const PetscInt ia[], const PetscIn
   PetscCall(PetscMalloc4(ng, &ctx->grow, ng + 1, &ctx->gi, nrest, &ctx->rrow, nent, &ctx->gj));
   PetscCall(PetscMalloc1(nent, &ctx->ga));
   ctx->ng = ctx->nrest = 0;
+  ctx->nnz_skipped     = 0;
   ctx->gi[0]           = 0;
   for (PetscInt r = 0; r < m && ng; r++) {
     if (ok[r]) {
@@ -127,6 +130,7 @@ static PetscErrorCode KronAnalyse(PetscInt m, const PetscInt ia[], const PetscIn
           ctx->gj[e]   = ja[k];
           ctx->ga[e++] = aa[k];
         }
+      ctx->nnz_skipped += (ia[r + 3] - ia[r]) - 3 * (e - ctx->gi[ctx->ng]);
       ctx->grow[ctx->ng++] = r;
       ctx->gi[ctx->ng]     = e;
       r += 2;
@@ -375,7 +379,7 @@ PetscErrorCode CmsMatMatMult(Mat A, Mat X, MatReuse scall, Mat *Y)
   PetscCall(MatAssemblyBegin(*Y, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(*Y, MAT_FINAL_ASSEMBLY));
   PetscCall(PetscLogEventEnd(CMS_EVENT_SPMM, A, X, 0, 0));
-  PetscCall(PetscLogFlops(2.0 * nc * nnz));
+  PetscCall(PetscLogFlops(2.0 * nc * (nnz - (ctx->ng ? ctx->nnz_skipped : 0)))); /* a node block: 3 products per column */
   PetscFunctionReturn(0);
 }
 
