@@ -16,7 +16,7 @@ static const char help[] = "flexcms: Craig-Bampton and modal reduction of solid 
                            "  -output_nodes group,...  -output_xdmf  -output_mbdyn file.fem   node subset, XDMF sidecar, MBDyn modal FEM file\n"
                            "Solver objects: -factor_ (the shared MUMPS factorization: -factor_mat_mumps_icntl_7 ...;\n"
                            "  -cms_mumps_interface direct|petsc: flexcms' own MUMPS calls or PETSc's MATSOLVERMUMPS;\n"
-                           "  -factor_vertex_ordering: METIS ND of the mesh's vertex graph, a 3x faster analysis, more fill),\n"
+                           "  -factor_vertex_ordering 0|1: METIS ND of the mesh's vertex graph (default on 2+ ranks) or PORD),\n"
                            "  -fixed_ (Craig-Bampton fixed-boundary EPS), -free_ (modal EPS), e.g. -fixed_eps_tol 1e-12.\n"
                            "Exit codes: 0 ok, 1 internal error, 2 bad input, 3 numerical failure, 4 output not written.\n";
 

@@ -10,8 +10,9 @@
      of the upper triangle is gathered on rank 0, METIS nested dissection orders its node graph
      (ordering.c) and MUMPS gets it as PERM_IN; PETSc hands MUMPS an ordering only for a
      sequential LU. The default stays MUMPS' PORD (ICNTL(7) = 4), which gives less fill here;
-   - the same for METIS ND of the mesh's vertex graph (-<prefix>vertex_ordering, vertex_order.c),
-     a cheaper analysis for more fill.
+   - the same for METIS ND of the mesh's vertex graph (-<prefix>vertex_ordering, vertex_order.c,
+     the default on 2+ ranks): a cheaper analysis, and a faster parallel numeric phase for a
+     little more fill.
 
    The matrix is given as distributed triplets of its upper triangle (ICNTL(18) = 3), 1-based.
    Every MUMPS control can still be set with -<prefix>mat_mumps_icntl_<k> / _cntl_<k>, the names
@@ -400,7 +401,8 @@ PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMump
   mu->id.ICNTL(3) = 0;
   mu->id.ICNTL(4) = 0;
   /* PORD (ICNTL(7) = 4): the least fill on the benchmark part, below METIS nested dissection of
-     the node graph (ICNTL(7) = 1 here: 6% more entries, 24% more flops; bench/README.md) */
+     the node graph (ICNTL(7) = 1 here: 6% more entries, 24% more flops; bench/README.md); on 2+
+     ranks the vertex ordering replaces it (VertexOrdering) */
   mu->id.ICNTL(7)  = 4;
   mu->id.ICNTL(15) = 1; /* blocks of variables (nodes), below */
   PetscCall(MumpsOptions(mu, prefix));

@@ -9,13 +9,15 @@
    takes 0.1 s where MUMPS' PORD on the node graph takes 0.6 s; MUMPS then gets the result as
    PERM_IN and only does its symbolic analysis (0.15 s).
 
-   Not the default: on the benchmark bar the factors get 8 % more entries and 22 % more flops
-   than with PORD (METIS on the node graph does no better), which costs about what the shorter
-   analysis saves at 165,000 DOF on 1 and 2 ranks (bench/results/perf_s8_vertex.md). It pays
-   where the sequential analysis weighs more: many ranks on a model of moderate size. PORD
-   itself on the vertex graph gives 42 % more flops, and a dissection of the vertex graph with
-   PORD on each half is worse still (PORD's multisection needs the whole graph), so neither is
-   offered.
+   The default on 2+ ranks (mumps.c): the factors get a few percent more entries and 12-22 %
+   more flops than with PORD (METIS on the node graph does no better), but MUMPS' numeric phase
+   runs better in parallel on the tree it gives: on the benchmark bar on 2 ranks 2.5 s against
+   2.7 s, at 10^6 DOF 64-78 s against PORD's 76-84 s, and the analysis takes 0.27 s instead of
+   0.8 s (2-4 s instead of 7 s at 10^6 DOF; README "Performance"). On one rank PORD's
+   smaller factors are as fast and need less memory, so PORD stays there. PORD itself on the
+   vertex graph gives 42 % more flops than on the node graph, and a dissection of the vertex
+   graph with PORD on each half is worse still (PORD's multisection needs the whole graph), so
+   neither is offered.
 
    What a row is comes from the mesh, as "anchors" composed on the matrix
    (CmsMatSetOrderingAnchors): per local row the two rows of the same component at the endpoints
