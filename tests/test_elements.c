@@ -278,6 +278,17 @@ static PetscErrorCode TestGmshTypes(void)
   PetscCall(PetscPopErrorHandler());
   CHECK(CmsElemNumNodes(CMS_ELEM_TET4) == 4 && CmsElemNumNodes(CMS_ELEM_TET10) == 10 && CmsElemNumNodes(CMS_ELEM_HEX8) == 8 && CmsElemNumNodes(CMS_ELEM_HEX20) == 20 && CmsElemNumNodes(CMS_ELEM_WEDGE6) == 6, "CmsElemNumNodes");
   CHECK(!strcmp(CmsElemTypeNames[CMS_ELEM_TET10], "tet10") && !strcmp(CmsElemTypeNames[CMS_ELEM_HEX20], "hex20") && !strcmp(CmsElemTypeNames[CMS_ELEM_WEDGE6], "wedge6"), "CmsElemTypeNames");
+  /* the mid-edge nodes the vertex ordering uses: Gmsh's edges (the manual's table above) */
+  for (PetscInt k = 0; k < 5; k++) {
+    PetscInt first, nmid;
+    const PetscInt(*ends)[2];
+    PetscCall(CmsElemMidEdgeNodes(et[k], &first, &nmid, &ends));
+    if (et[k] == CMS_ELEM_TET10 || et[k] == CMS_ELEM_HEX20) {
+      const PetscInt(*gmsh)[2] = et[k] == CMS_ELEM_TET10 ? gmsh_tet10_edges : gmsh_hex20_edges;
+      CHECK(first == (et[k] == CMS_ELEM_TET10 ? 4 : 8) && nmid == (et[k] == CMS_ELEM_TET10 ? 6 : 12), "%s: mid-edge nodes from %d, %d of them", CmsElemTypeNames[et[k]], (int)first, (int)nmid);
+      for (PetscInt e = 0; e < nmid && first + nmid == CmsElemNumNodes(et[k]); e++) CHECK(ends[e][0] == gmsh[e][0] && ends[e][1] == gmsh[e][1], "%s: mid-edge node %d on edge %d-%d, Gmsh %d-%d", CmsElemTypeNames[et[k]], (int)(first + e), (int)ends[e][0], (int)ends[e][1], (int)gmsh[e][0], (int)gmsh[e][1]);
+    } else CHECK(nmid == 0, "%s: %d mid-edge nodes reported", CmsElemTypeNames[et[k]], (int)nmid);
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
