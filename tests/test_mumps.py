@@ -12,10 +12,12 @@ directly, distributed right-hand sides and solution) against PETSc's MATSOLVERMU
    the pattern gathered on rank 0) gives the same eigenvalues on 1 and 2 ranks;
  - the vertex-graph ordering (-factor_vertex_ordering, the default on 2+ ranks: METIS ND of the
    vertices, every mid-edge node right after its earlier endpoint, PERM_IN; PORD on 1 rank and
-   with -factor_vertex_ordering 0) gives the same eigenvalues as PORD on 1 and 2 ranks, for Craig-Bampton's K_ii (the mesh's anchors carried to the sub-matrix) and a free
-   modal run (K - sigma M) on tet10 and hex20; MUMPS used the given ordering; the vertices and
-   mid-edge nodes it found are those of the mesh file, counted independently here; it refuses
-   PETSc's interface and a second ordering (-factor_mat_mumps_icntl_7);
+   with -factor_vertex_ordering 0) gives the same eigenvalues as PORD on 1 and 2 ranks, for
+   Craig-Bampton's K_ii (the mesh's anchors carried to the sub-matrix) and a free modal run
+   (K - sigma M) on tet10 and hex20; MUMPS used the given ordering (and PORD where it should);
+   the rows on mid-edge nodes it found (and for tet10 the vertices) are those of the mesh file,
+   counted independently here; it refuses PETSc's interface and a second ordering
+   (-factor_mat_mumps_icntl_7);
  - a workspace too small for MUMPS' numeric phase (its estimate, plus ICNTL(14) = 20 %, falls
    short now and then on 3 ranks) is retried with twice the relaxation: six 3-rank runs of a
    small cube all succeed with the eigenvalues of a run with ICNTL(14) = 60;
