@@ -1,5 +1,6 @@
-/* The vertex-graph ordering's entry point for the direct MUMPS interface (vertex_order.c). */
 #pragma once
+/* Private to src/solvers: the vertex-graph ordering's entry point for the direct MUMPS interface
+   (vertex_order.c, called from mumps.c). */
 #include <dmumps_c.h>
 #include "flexcms.h"
 
