@@ -313,15 +313,20 @@ static PetscErrorCode MetisPermutation(CmsMumps mu, const char prefix[])
 
 /* PERM_IN on rank 0 from METIS nested dissection of the vertex graph (vertex_order.c) with
    -<prefix>vertex_ordering (default on 2+ ranks), when the matrix carries the mesh's anchors and
-   has mid-edge nodes; MUMPS' own ordering otherwise. Call after NodeBlocks. */
-static PetscErrorCode VertexOrdering(CmsMumps mu, Mat A, const char prefix[])
+   has mid-edge nodes; MUMPS' own ordering otherwise. The blocks are those of the analysis (nblk
+   local runs of bsize rows, as NodeBlocks numbers them), or single rows without bsize. Each rank
+   sends rank 0 its blocks' anchors and the block graph of its blocks' first rows, a ninth of the
+   pattern for nodes of 3 DOFs. */
+static PetscErrorCode VertexOrdering(CmsMumps mu, Mat A, const char prefix[], PetscInt nblk, const MUMPS_INT bsize[])
 {
-  const PetscInt *anc;
+  const PetscInt *anc, *garray = NULL, *ia, *ja, *ib = NULL, *jb = NULL;
   char            opt[128], opt7[128];
-  PetscBool       on, set, set7;
+  PetscBool       on, set, set7, isseq, ismpi, done;
   PetscMPIInt     size;
-  PetscInt        nz, nv = 0, na;
-  MUMPS_INT      *gi, *gj, *ga, *mine;
+  PetscInt        nb, boff = 0, nghost = 0, ne = 0, nanc = 0, nanc_all = 0, n, nv = 0, total, nbend;
+  PetscInt       *lfirst, *gblk, *gh = NULL;
+  MUMPS_INT      *bend, *ei, *ej, *gei, *gej, *gbend;
+  Mat             Ad, Ao = NULL;
 
   PetscFunctionBeginUser;
   /* default on 2+ ranks: MUMPS' PORD analysis is sequential, and with the vertex ordering's tree
@@ -338,31 +343,103 @@ static PetscErrorCode VertexOrdering(CmsMumps mu, Mat A, const char prefix[])
     on = PETSC_FALSE;
   }
   PetscCall(CmsMatGetOrderingAnchors(A, &anc));
-  if (!anc || !on) PetscFunctionReturn(0);
+  PetscCall(PetscObjectTypeCompare((PetscObject)A, MATSEQAIJ, &isseq));
+  PetscCall(PetscObjectTypeCompare((PetscObject)A, MATMPIAIJ, &ismpi));
+  if (!anc || !on || !(isseq || ismpi)) PetscFunctionReturn(0);
   PetscCall(PetscLogEventBegin(CMS_EVENT_MUMPS_ORDER, 0, 0, 0, 0));
-  PetscCall(PetscMalloc1(2 * mu->nloc + 1, &mine));
-  for (PetscInt k = 0; k < 2 * mu->nloc; k++) mine[k] = (MUMPS_INT)anc[k];
-  PetscCall(GatherOnRoot(mu, (PetscInt)mu->id.nnz_loc, mu->irn, 0, &gi, &nz));
-  PetscCall(GatherOnRoot(mu, (PetscInt)mu->id.nnz_loc, mu->jcn, 0, &gj, &nz));
-  PetscCall(GatherOnRoot(mu, 2 * mu->nloc, mine, 0, &ga, &na));
-  PetscCall(PetscFree(mine));
-  if (gi) {
+  if (isseq) Ad = A;
+  else PetscCall(MatMPIAIJGetSeqAIJ(A, &Ad, &Ao, &garray));
+  PetscCall(MatGetRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
+  PetscCheck(done, mu->comm, PETSC_ERR_SUP, "cannot get the rows of the matrix to order");
+  if (Ao) {
+    PetscCall(MatGetRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &n, &ib, &jb, &done));
+    PetscCheck(done, mu->comm, PETSC_ERR_SUP, "cannot get the rows of the matrix to order");
+    PetscCall(MatGetSize(Ao, NULL, &nghost));
+  }
+  /* local blocks, their first rows, the global block of every local row */
+  nb = bsize ? nblk : mu->nloc;
+  PetscCall(PetscMalloc3(nb + 1, &lfirst, mu->nloc + 1, &gblk, 2 * nb + 1, &bend));
+  PetscCallMPI(MPI_Exscan(&nb, &boff, 1, MPIU_INT, MPI_SUM, mu->comm));
+  {
+    PetscMPIInt rank;
+    PetscCallMPI(MPI_Comm_rank(mu->comm, &rank));
+    if (!rank) boff = 0; /* MPI_Exscan leaves rank 0's result undefined */
+  }
+  for (PetscInt b = 0, r = 0; b < nb; b++) {
+    lfirst[b] = r;
+    for (PetscInt k = 0; k < (bsize ? bsize[b] : 1); k++) gblk[r++] = boff + b;
+  }
+  /* the global blocks of the ghost columns, from their owners */
+  if (Ao) {
+    PetscSF sf;
+    PetscCall(PetscMalloc1(nghost + 1, &gh));
+    PetscCall(PetscSFCreate(mu->comm, &sf));
+    PetscCall(PetscSFSetGraphLayout(sf, mu->map, nghost, NULL, PETSC_COPY_VALUES, garray));
+    PetscCall(PetscSFBcastBegin(sf, MPIU_INT, gblk, gh, MPI_REPLACE));
+    PetscCall(PetscSFBcastEnd(sf, MPIU_INT, gblk, gh, MPI_REPLACE));
+    PetscCall(PetscSFDestroy(&sf));
+  }
+  /* every block's anchors as blocks (an end of a mid-edge node's edge couples with it: it is a
+     local or a ghost column of its rows) */
+  for (PetscInt i = 0; i < mu->nloc; i++) nanc += (anc[2 * i] >= 0 || anc[2 * i + 1] >= 0);
+  for (PetscInt b = 0; b < nb; b++)
+    for (PetscInt t = 0; t < 2; t++) {
+      PetscInt a = anc[2 * lfirst[b] + t], loc = -1;
+      if (a >= mu->rstart && a < mu->rstart + mu->nloc) loc = gblk[a - mu->rstart];
+      else if (a >= 0 && Ao) {
+        PetscCall(PetscFindInt(a, nghost, garray, &loc));
+        loc = loc >= 0 ? gh[loc] : -1;
+      }
+      bend[2 * b + t] = (MUMPS_INT)loc;
+    }
+  /* the block graph: from each block's first row to the blocks above it (columns are sorted in
+     each part, so a block's columns are consecutive) */
+  for (PetscInt pass = 0; pass < 2; pass++) {
+    ne = 0;
+    for (PetscInt b = 0; b < nb; b++) {
+      PetscInt i = lfirst[b], g = boff + b;
+      for (PetscInt part = 0; part < (Ao ? 2 : 1); part++) {
+        const PetscInt *pi = part ? ib : ia, *pj = part ? jb : ja;
+        PetscInt        last = -1;
+        for (PetscInt q = pi[i]; q < pi[i + 1]; q++) {
+          PetscInt h = part ? gh[pj[q]] : gblk[pj[q]];
+          if (h <= g || h == last) continue;
+          last = h;
+          if (pass) {
+            ei[ne] = (MUMPS_INT)g;
+            ej[ne] = (MUMPS_INT)h;
+          }
+          ne++;
+        }
+      }
+    }
+    if (!pass) PetscCall(PetscMalloc2(ne + 1, &ei, ne + 1, &ej));
+  }
+  PetscCall(MatRestoreRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
+  if (Ao) PetscCall(MatRestoreRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &n, &ib, &jb, &done));
+  PetscCall(GatherOnRoot(mu, ne, ei, 0, &gei, &total));
+  PetscCall(GatherOnRoot(mu, ne, ej, 0, &gej, &total));
+  PetscCall(GatherOnRoot(mu, 2 * nb, bend, 0, &gbend, &nbend));
+  PetscCallMPI(MPI_Reduce(&nanc, &nanc_all, 1, MPIU_INT, MPI_SUM, 0, mu->comm));
+  PetscCall(PetscFree2(ei, ej));
+  PetscCall(PetscFree3(lfirst, gblk, bend));
+  PetscCall(PetscFree(gh));
+  if (gei) {
     MUMPS_INT *perm_in, *bptr = mu->id.blkptr;
-    PetscInt   nblk = mu->id.ICNTL(15) == 1 ? (PetscInt)mu->id.nblk : mu->N;
 
-    if (mu->id.ICNTL(15) != 1) { /* every row its own block */
+    if (!bsize) { /* every row its own block */
       PetscCall(PetscMalloc1(mu->N + 1, &bptr));
       for (PetscInt r = 0; r <= mu->N; r++) bptr[r] = (MUMPS_INT)(r + 1);
     }
     PetscCall(PetscMalloc1(mu->N, &perm_in));
-    PetscCall(CmsVertexPermutation(prefix, mu->N, nblk, bptr, nz, gi, gj, ga, perm_in, &nv));
+    PetscCall(CmsVertexPermutation(prefix, mu->N, nbend / 2, bptr, total, gei, gej, gbend, nanc_all, perm_in, &nv));
     if (bptr != mu->id.blkptr) PetscCall(PetscFree(bptr));
     if (nv) mu->id.perm_in = perm_in;
     else PetscCall(PetscFree(perm_in));
   }
-  PetscCall(PetscFree(gi));
-  PetscCall(PetscFree(gj));
-  PetscCall(PetscFree(ga));
+  PetscCall(PetscFree(gei));
+  PetscCall(PetscFree(gej));
+  PetscCall(PetscFree(gbend));
   PetscCallMPI(MPI_Bcast(&nv, 1, MPIU_INT, 0, mu->comm));
   if (nv) mu->id.ICNTL(7) = 1;
   PetscCall(PetscLogEventEnd(CMS_EVENT_MUMPS_ORDER, 0, 0, 0, 0));
@@ -421,7 +498,7 @@ PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMump
     PetscCall(UpperTriplets(mu, A, (PetscBool)(mu->id.ICNTL(15) == 1), &nblk, &bsize));
     if (mu->id.ICNTL(7) == 1) PetscCall(MetisPermutation(mu, prefix));
     if (mu->id.ICNTL(15) == 1) PetscCall(NodeBlocks(mu, nblk, bsize));
-    PetscCall(VertexOrdering(mu, A, prefix));
+    PetscCall(VertexOrdering(mu, A, prefix, nblk, mu->id.ICNTL(15) == 1 ? bsize : NULL));
     PetscCall(PetscFree(bsize));
   }
 

@@ -115,28 +115,26 @@ PetscErrorCode CmsMatCopyOrderingAnchors(Mat A, Mat B)
   PetscFunctionReturn(0);
 }
 
-/* perm_in (1-based pivot position of every row, as MUMPS' PERM_IN) from the gathered pattern:
-   nz 1-based triplets gi/gj of the upper triangle of an N-row matrix, its rows in nblk blocks
-   (bptr: 1-based block starts, nblk + 1 entries; rows with identical patterns, a node's DOFs)
-   and the rows' anchors (2 N, 0-based, -1 none). *nvert: vertices ordered (0: no mid-edge
-   node, perm_in untouched). */
-PetscErrorCode CmsVertexPermutation(const char prefix[], PetscInt N, PetscInt nblk, const MUMPS_INT bptr[], PetscInt nz, const MUMPS_INT gi[], const MUMPS_INT gj[], const MUMPS_INT anc[], MUMPS_INT perm_in[], PetscInt *nvert)
+/* perm_in (1-based pivot position of every row, as MUMPS' PERM_IN) of an N-row matrix whose rows
+   come in nblk blocks (bptr: 1-based block starts, nblk + 1 entries; rows with identical
+   patterns, a node's DOFs), from its block graph (ne pairs ei/ej of distinct coupled blocks,
+   each pair at least once) and every block's anchors (bend: 2 blocks per block, the ends of its
+   edge if it is a mid-edge node, else -1). nanc: rows with anchors (for the message). *nvert:
+   vertices ordered (0: no mid-edge node, perm_in untouched). */
+PetscErrorCode CmsVertexPermutation(const char prefix[], PetscInt N, PetscInt nblk, const MUMPS_INT bptr[], PetscInt ne_in, const MUMPS_INT ei[], const MUMPS_INT ej[], const MUMPS_INT bend[], PetscInt nanc, MUMPS_INT perm_in[], PetscInt *nvert)
 {
-  PetscInt *blk, *vid, *ends, *deg, *ia, *ja, *mark, *pos, *key, *cnt, *order, nv = 0, nmid = 0, ne = 0;
+  PetscInt *vid, *ends, *deg, *ia, *ja, *mark, *pos, *key, *cnt, *order, nv = 0, nmid = 0, ne = 0;
 
   PetscFunctionBeginUser;
   *nvert = 0;
-  PetscCall(PetscMalloc4(N, &blk, nblk, &vid, 2 * nblk, &ends, nblk, &key));
-  for (PetscInt b = 0; b < nblk; b++)
-    for (PetscInt r = bptr[b] - 1; r < bptr[b + 1] - 1; r++) blk[r] = b;
+  PetscCall(PetscMalloc3(nblk, &vid, 2 * nblk, &ends, nblk, &key));
   /* a block is a mid-edge node if its first row has an anchor in another block (a block can
      hold several nodes with one pattern, e.g. a corner and its edge node in a mesh one element
      thick: it is then ordered as a vertex) */
   for (PetscInt b = 0; b < nblk; b++) {
-    PetscInt r = bptr[b] - 1;
     for (PetscInt t = 0; t < 2; t++) {
-      PetscInt a = anc[2 * r + t];
-      ends[2 * b + t] = (a >= 0 && a < N && blk[a] != b) ? blk[a] : -1;
+      PetscInt a = bend[2 * b + t];
+      ends[2 * b + t] = (a >= 0 && a < nblk && a != b) ? a : -1;
     }
     vid[b] = (ends[2 * b] < 0 && ends[2 * b + 1] < 0) ? 0 : -1;
   }
@@ -152,13 +150,13 @@ PetscErrorCode CmsVertexPermutation(const char prefix[], PetscInt N, PetscInt nb
     else nmid++;
   }
   if (!nmid) {
-    PetscCall(PetscFree4(blk, vid, ends, key));
+    PetscCall(PetscFree3(vid, ends, key));
     PetscFunctionReturn(0);
   }
-  /* the vertex graph: blocks coupled in the pattern, both vertices */
+  /* the vertex graph: coupled blocks that are both vertices */
   PetscCall(PetscCalloc1(nv + 1, &deg));
-  for (PetscInt k = 0; k < nz; k++) {
-    PetscInt bi = blk[gi[k] - 1], bj = blk[gj[k] - 1];
+  for (PetscInt k = 0; k < ne_in; k++) {
+    PetscInt bi = ei[k], bj = ej[k];
     if (bi != bj && vid[bi] >= 0 && vid[bj] >= 0) {
       deg[vid[bi] + 1]++;
       deg[vid[bj] + 1]++;
@@ -168,14 +166,14 @@ PetscErrorCode CmsVertexPermutation(const char prefix[], PetscInt N, PetscInt nb
   PetscCall(PetscMalloc1(deg[nv] + 1, &ja));
   PetscCall(PetscMalloc3(nv + 1, &ia, nv, &mark, nv, &pos));
   for (PetscInt v = 0; v <= nv; v++) ia[v] = deg[v];
-  for (PetscInt k = 0; k < nz; k++) {
-    PetscInt bi = blk[gi[k] - 1], bj = blk[gj[k] - 1];
+  for (PetscInt k = 0; k < ne_in; k++) {
+    PetscInt bi = ei[k], bj = ej[k];
     if (bi != bj && vid[bi] >= 0 && vid[bj] >= 0) {
       ja[deg[vid[bi]]++] = vid[bj];
       ja[deg[vid[bj]]++] = vid[bi];
     }
   }
-  /* without duplicates (a node pair appears once per pair of components) */
+  /* without duplicates */
   for (PetscInt v = 0; v < nv; v++) mark[v] = -1;
   for (PetscInt v = 0, q0 = 0; v < nv; v++) {
     PetscInt start = ne;
@@ -184,17 +182,15 @@ PetscErrorCode CmsVertexPermutation(const char prefix[], PetscInt N, PetscInt nb
         mark[ja[q]] = v;
         ja[ne++]    = ja[q];
       }
-    q0        = ia[v + 1];
-    ia[v]     = start;
+    q0    = ia[v + 1];
+    ia[v] = start;
   }
   ia[nv] = ne;
   PetscCall(PetscFree(deg));
   {
-    PetscInt nanc = 0, nrmid = 0; /* rows with anchors; rows placed after an endpoint */
-    for (PetscInt r = 0; r < N; r++) {
-      nanc += (anc[2 * r] >= 0 || anc[2 * r + 1] >= 0);
-      nrmid += (vid[blk[r]] < 0);
-    }
+    PetscInt nrmid = 0; /* rows placed after an endpoint */
+    for (PetscInt b = 0; b < nblk; b++)
+      if (vid[b] < 0) nrmid += bptr[b + 1] - bptr[b];
     PetscCall(PetscInfo(NULL, "%svertex_ordering: METIS ND of %" PetscInt_FMT " vertices, %" PetscInt_FMT " edges; %" PetscInt_FMT " rows, %" PetscInt_FMT " on mid-edge nodes, %" PetscInt_FMT " of them in %" PetscInt_FMT " blocks after an endpoint\n", prefix, nv, ne / 2, N, nanc, nrmid, nmid));
   }
   PetscCall(PetscMalloc1(nblk, &order));
@@ -231,6 +227,6 @@ PetscErrorCode CmsVertexPermutation(const char prefix[], PetscInt N, PetscInt nb
   PetscCall(PetscFree(order));
   PetscCall(PetscFree(ja));
   PetscCall(PetscFree3(ia, mark, pos));
-  PetscCall(PetscFree4(blk, vid, ends, key));
+  PetscCall(PetscFree3(vid, ends, key));
   PetscFunctionReturn(0);
 }

@@ -4,4 +4,4 @@
 #include <dmumps_c.h>
 #include "flexcms.h"
 
-PetscErrorCode CmsVertexPermutation(const char prefix[], PetscInt N, PetscInt nblk, const MUMPS_INT bptr[], PetscInt nz, const MUMPS_INT gi[], const MUMPS_INT gj[], const MUMPS_INT anc[], MUMPS_INT perm_in[], PetscInt *nvert);
+PetscErrorCode CmsVertexPermutation(const char prefix[], PetscInt N, PetscInt nblk, const MUMPS_INT bptr[], PetscInt ne, const MUMPS_INT ei[], const MUMPS_INT ej[], const MUMPS_INT bend[], PetscInt nanc, MUMPS_INT perm_in[], PetscInt *nvert);
