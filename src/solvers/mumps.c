@@ -11,8 +11,8 @@
      (ordering.c) and MUMPS gets it as PERM_IN; PETSc hands MUMPS an ordering only for a
      sequential LU. The default stays MUMPS' PORD (ICNTL(7) = 4), which gives less fill here;
    - the same for METIS ND of the mesh's vertex graph (-<prefix>vertex_ordering, vertex_order.c,
-     the default on 2+ ranks): a cheaper analysis, and a faster parallel numeric phase for a
-     little more fill.
+     the default on 2+ ranks): a third of PORD's analysis time for more fill, a parallel numeric
+     phase about as fast.
 
    The matrix is given as distributed triplets of its upper triangle (ICNTL(18) = 3), 1-based.
    Every MUMPS control can still be set with -<prefix>mat_mumps_icntl_<k> / _cntl_<k>, the names
@@ -329,9 +329,10 @@ static PetscErrorCode VertexOrdering(CmsMumps mu, Mat A, const char prefix[], Pe
   Mat             Ad, Ao = NULL;
 
   PetscFunctionBeginUser;
-  /* default on 2+ ranks: MUMPS' PORD analysis is sequential, and with the vertex ordering's tree
-     the numeric phase runs better in parallel despite more flops (README "Performance"); on one
-     rank PORD's smaller factors are as fast and take less memory */
+  /* default on 2+ ranks: MUMPS' PORD analysis is sequential (0.8 s of 3.5 s on the benchmark
+     bar), and with the vertex ordering's tree the parallel numeric phase is about as fast despite
+     more flops (README "Performance"); on one rank PORD's smaller factors make up for its
+     analysis and take less memory */
   PetscCallMPI(MPI_Comm_size(mu->comm, &size));
   on = (PetscBool)(size > 1);
   PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%svertex_ordering", prefix));

@@ -10,11 +10,12 @@
    PERM_IN and only does its symbolic analysis (0.15 s).
 
    The default on 2+ ranks (mumps.c): the factors get a few percent more entries and 12-22 %
-   more flops than with PORD (METIS on the node graph does no better), but MUMPS' numeric phase
-   runs better in parallel on the tree it gives: on the benchmark bar on 2 ranks 2.5 s against
-   2.7 s, at 10^6 DOF 64-82 s (one factorization, this machine's variation) against PORD's
-   76-84 s, and the analysis takes 0.27 s instead of 0.8 s (2-4 s instead of 7 s at 10^6 DOF;
-   README "Performance"). On one rank PORD's
+   more flops than with PORD (METIS on the node graph does no better), yet MUMPS' numeric phase
+   on 2 ranks is about as fast on the tree it gives (benchmark bar: median 2.81 against 2.70 s
+   over 15 interleaved rounds; 10^6 DOF: 64-82 s, one factorization and this machine's
+   variation, against PORD's 76-84 s), while the analysis takes 0.28 s instead of 0.81 s (2-4 s
+   instead of 7 s at 10^6 DOF): end to end 0.5 s faster in the median (README "Performance").
+   On one rank PORD's
    smaller factors are as fast and need less memory, so PORD stays there. PORD itself on the
    vertex graph gives 42 % more flops than on the node graph, and a dissection of the vertex
    graph with PORD on each half is worse still (PORD's multisection needs the whole graph), so
