@@ -65,6 +65,31 @@ def solid_nodes(name):
     return vert, mid
 
 
+def group_nodes(name, groups):
+    """Nodes of the surface elements of the named 2D physical groups of a Gmsh 4.1 ASCII mesh
+    file ($PhysicalNames, the surfaces' physical tags in $Entities, their element blocks)."""
+    lines = open(fr.mesh(name)).read().split("\n")
+    i = lines.index("$PhysicalNames")
+    tags = {int(l.split()[1]) for l in lines[i + 2:i + 2 + int(lines[i + 1])] if int(l.split()[0]) == 2 and l.split()[2].strip('"') in groups}
+    i = lines.index("$Entities") + 1
+    npt, ncu, nsu, _ = (int(x) for x in lines[i].split())
+    surfaces = set()
+    for line in lines[i + 1 + npt + ncu:i + 1 + npt + ncu + nsu]:
+        f = line.split()
+        nphys = int(f[7])
+        if tags & {int(x) for x in f[8:8 + nphys]}:
+            surfaces.add(int(f[0]))
+    i = lines.index("$Elements") + 2
+    nodes = set()
+    while i < len(lines) and lines[i] != "$EndElements":
+        dim, ent, _, n = (int(x) for x in lines[i].split())
+        if dim == 2 and ent in surfaces:
+            for line in lines[i + 1:i + 1 + n]:
+                nodes.update(int(x) for x in line.split()[1:])
+        i += n + 1
+    return nodes
+
+
 def vertex_ordering_counts(stdout):
     """(vertices, rows, rows on mid-edge nodes, of them placed after an endpoint, blocks so placed)
     of the -info line of the vertex ordering, or None."""
@@ -76,14 +101,18 @@ def test_vertex_ordering(c, ref_cb):
     free = {"tet10": ["-mesh", fr.mesh("bar_tet10"), *fr.material(E, NU, RHO), "-cms_method", "modal", "-cms_nmodes", 8],
             "hex20": ["-mesh", fr.mesh("cantilever_hex20"), *fr.material(E, NU, RHO), "-cms_method", "modal", "-cms_nmodes", 8]}
     counts = {"tet10": solid_nodes("bar_tet10"), "hex20": solid_nodes("cantilever_hex20")}
-    for np_ in (1, 2):
+    # Craig-Bampton's K_ii: the spiders' dependent nodes (the end faces' nodes) have no rows
+    vert, mid = counts["tet10"]
+    ends = group_nodes("bar_tet10", {"end_a", "end_b"})
+    kii_mid_rows = 3 * len(mid - ends)
+    for np_ in (1, 2, 3):
         v = fr.run([*CASES["cb, 2 RBE2 spiders"], "-factor_vertex_ordering", "-info"], ranks=np_, quiet=True)
         c.less(f"vertex ordering, cb, {np_} rank(s): eigenvalues vs PORD", eigen_diff(eigenvalues(ref_cb), eigenvalues(v)), 1e-10, "another ordering, the same factor")
         c.true(f"vertex ordering, cb, {np_} rank(s): MUMPS used the given ordering (INFOG(7) = 1)", "MUMPS: ordering 1 " in v.stdout,
                [l for l in v.stdout.splitlines() if "MUMPS: ordering" in l][:1])
         got = vertex_ordering_counts(v.stdout)
-        c.true(f"vertex ordering, cb, {np_} rank(s): K_ii's mid-edge rows are known (the anchors carried to the sub-matrix) and placed after an endpoint",
-               got is not None and got[0] > 0 and 0 < got[3] == got[2] < got[1], f"{got}")
+        c.equal(f"vertex ordering, cb, {np_} rank(s): K_ii's rows on mid-edge nodes (the anchors carried to the sub-matrix), all placed after an endpoint, vs the mesh file",
+                got and (got[2], got[3]), (kii_mid_rows, kii_mid_rows), "the mesh's mid-edge nodes off the spider faces")
         for kind, args in free.items():
             p = fr.run([*args, "-factor_vertex_ordering", "0"], ranks=np_, quiet=True)
             v = fr.run([*args, "-factor_vertex_ordering", "-info"], ranks=np_, quiet=True)
@@ -104,6 +133,7 @@ def test_vertex_ordering(c, ref_cb):
         out = bad.stderr + bad.stdout
         c.true(f"-factor_vertex_ordering with {' '.join(map(str, extra))}: exit 2, '{what}'", bad.rc == 2 and what in out and "-factor_vertex_ordering" in out,
                f"exit {bad.rc}: {out.strip()[:200]}")
+        c.true(f"-factor_vertex_ordering with {' '.join(map(str, extra))}: no result file", "/modes/shapes" not in bad, "")
 
 
 def eigen_diff(a, b):
