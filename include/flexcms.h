@@ -250,7 +250,6 @@ PetscErrorCode CmsMetisNDOptionsUsed(MPI_Comm comm, const char prefix[]);
    its edge for a mid-edge node (-1, -1 otherwise), 2 per local row in the matrix' numbering. */
 PetscErrorCode CmsMatSetOrderingAnchors(Mat A, const PetscInt anchors[]);
 PetscErrorCode CmsMatGetOrderingAnchors(Mat A, const PetscInt **anchors);
-PetscErrorCode CmsMatSubOrderingAnchors(Mat A, IS is, Mat S);
 PetscErrorCode CmsMatCopyOrderingAnchors(Mat A, Mat B);
 /* MUMPS called directly (src/solvers/mumps.c): one analysis and factorization of A (SYM = 1
    if spd, else 2), block solves with distributed right-hand sides and solution. */

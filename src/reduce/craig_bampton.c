@@ -27,7 +27,6 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
   PetscCheck(ni > 0, comm, PETSC_ERR_USER_INPUT, "-cms_method cb: every free DOF is a boundary DOF, there is no interior");
   PetscCheck(nm <= ni, comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " exceeds the %" PetscInt_FMT " interior DOF", nm, ni);
   PetscCall(CmsMatSplitInterior(red->K, is_i, is_b, &Kii, &B)); /* B = K_ib, dense */
-  PetscCall(CmsMatSubOrderingAnchors(red->K, is_i, Kii));
   PetscCall(CmsMatSplitInterior(red->M, is_i, is_b, &Mii, NULL));
   if (red->fmax > 0) {
     PetscCall(CmsReductionModesBelowFmax(red, Kii, Mii, 0, &nm));

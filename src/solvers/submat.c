@@ -6,9 +6,35 @@
 #include "flexcms.h"
 #include <petscsf.h>
 
+/* The ordering anchors of A (vertex_order.c) on the interior rows ii[0..ni) in A_ii's numbering:
+   an anchor row is a local row (newcol, m rows from rstart) or, as it couples with the row it
+   anchors, a ghost column (ghostcol over garray); one outside the interior becomes -1. *sub:
+   2 ni values, or NULL if A has no anchors. */
+static PetscErrorCode SubAnchors(Mat A, PetscInt ni, const PetscInt ii[], PetscInt rstart, PetscInt m, const PetscInt newcol[], PetscInt nghost, const PetscInt garray[], const PetscInt ghostcol[], PetscInt **sub)
+{
+  const PetscInt *anc;
+
+  PetscFunctionBeginUser;
+  *sub = NULL;
+  PetscCall(CmsMatGetOrderingAnchors(A, &anc));
+  if (!anc) PetscFunctionReturn(0);
+  PetscCall(PetscMalloc1(2 * ni + 1, sub));
+  for (PetscInt k = 0; k < ni; k++)
+    for (PetscInt t = 0; t < 2; t++) {
+      PetscInt a = anc[2 * (ii[k] - rstart) + t], c = -1, loc = -1;
+      if (a >= rstart && a < rstart + m) c = newcol[a - rstart];
+      else if (a >= 0 && nghost) {
+        PetscCall(PetscFindInt(a, nghost, garray, &loc));
+        if (loc >= 0) c = ghostcol[loc];
+      }
+      (*sub)[2 * k + t] = c >= 0 ? c : -1;
+    }
+  PetscFunctionReturn(0);
+}
+
 /* is_i, is_b: complementary sets of this rank's rows (global indices, sorted). *Aii: the AIJ
-   block (rows and columns is_i, numbered in order); *Bib (optional): the dense block A(is_i, is_b),
-   boundary columns in the global order of is_b. */
+   block (rows and columns is_i, numbered in order), with A's ordering anchors if it has any;
+   *Bib (optional): the dense block A(is_i, is_b), boundary columns in the global order of is_b. */
 PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib)
 {
   MPI_Comm           comm = PetscObjectComm((PetscObject)A);
@@ -20,13 +46,24 @@ PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib)
   PetscBool          ismpi, done;
   PetscSF            sf;
   PetscLayout        cmap;
-  PetscInt          *di, *dj, *oi, *oj;
+  PetscInt          *di, *dj, *oi, *oj, *sub;
   PetscScalar       *da, *oa;
 
   PetscFunctionBeginUser;
   PetscCall(PetscObjectTypeCompare((PetscObject)A, MATMPIAIJ, &ismpi));
   if (!ismpi) { /* one rank: PETSc's sequential extraction is fast */
     PetscCall(MatCreateSubMatrix(A, is_i, is_i, MAT_INITIAL_MATRIX, Aii));
+    PetscCall(MatGetLocalSize(A, &m, NULL));
+    PetscCall(ISGetLocalSize(is_i, &ni));
+    PetscCall(ISGetIndices(is_i, &ii));
+    PetscCall(PetscMalloc1(m + 1, &newcol));
+    for (PetscInt r = 0; r < m; r++) newcol[r] = -1;
+    for (PetscInt k = 0; k < ni; k++) newcol[ii[k]] = k;
+    PetscCall(SubAnchors(A, ni, ii, 0, m, newcol, 0, NULL, NULL, &sub));
+    PetscCall(ISRestoreIndices(is_i, &ii));
+    PetscCall(PetscFree(newcol));
+    if (sub) PetscCall(CmsMatSetOrderingAnchors(*Aii, sub));
+    PetscCall(PetscFree(sub));
     if (Bib) {
       Mat Aib;
       PetscCall(MatCreateSubMatrix(A, is_i, is_b, MAT_INITIAL_MATRIX, &Aib));
@@ -118,11 +155,15 @@ PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib)
   PetscCall(MatSeqAIJRestoreArrayRead(Ao, &vb));
   PetscCall(MatRestoreRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &m, &ia, &ja, &done));
   PetscCall(MatRestoreRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &m, &ib, &jb, &done));
+  PetscCall(MatGetLocalSize(A, &m, NULL)); /* MatRestoreRowIJ does not keep it */
+  PetscCall(SubAnchors(A, ni, ii, rstart, m, newcol, nghost, garray, ghostcol, &sub));
   PetscCall(ISRestoreIndices(is_i, &ii));
   PetscCall(ISRestoreIndices(is_b, &bb));
   PetscCall(PetscFree2(newcol, ghostcol));
 
   /* the matrix uses the arrays in place and frees them */
   PetscCall(CmsMatCreateOnArrays(comm, ni, PETSC_DETERMINE, di, dj, da, oi, oj, oa, Aii));
+  if (sub) PetscCall(CmsMatSetOrderingAnchors(*Aii, sub));
+  PetscCall(PetscFree(sub));
   PetscFunctionReturn(0);
 }

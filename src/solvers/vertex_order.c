@@ -26,7 +26,6 @@
    of its edge, or -1 for a vertex (or any node that is not a mid-edge node: beam and spider
    nodes, linear elements, RBE3 multipliers). A matrix without anchors, or whose anchors name no
    mid-edge node, is left to MUMPS' own ordering. */
-#include <petscsf.h>
 #include "vertex_order.h"
 
 #define CMS_ANCHORS_KEY "CmsOrderingAnchors"
@@ -57,53 +56,6 @@ PetscErrorCode CmsMatGetOrderingAnchors(Mat A, const PetscInt **anchors)
   PetscCall(PetscObjectQuery((PetscObject)A, CMS_ANCHORS_KEY, (PetscObject *)&c));
   if (c) PetscCall(PetscContainerGetPointer(c, &p));
   *anchors = (const PetscInt *)p;
-  PetscFunctionReturn(0);
-}
-
-/* The anchors of S = A(is, is) (is: local rows of A, ascending; S: rows in the same order) in
-   S's numbering; an anchor outside is becomes -1. Nothing if A has none. */
-PetscErrorCode CmsMatSubOrderingAnchors(Mat A, IS is, Mat S)
-{
-  const PetscInt *anc, *idx;
-  PetscInt        m, ns, rstart, sstart, nleaf = 0, *sidx, *remote, *leafval, *sub;
-  PetscLayout     map;
-  PetscSF         sf;
-
-  PetscFunctionBeginUser;
-  PetscCall(CmsMatGetOrderingAnchors(A, &anc));
-  if (!anc) PetscFunctionReturn(0);
-  PetscCall(MatGetLocalSize(A, &m, NULL));
-  PetscCall(MatGetOwnershipRange(A, &rstart, NULL));
-  PetscCall(MatGetOwnershipRange(S, &sstart, NULL));
-  PetscCall(ISGetLocalSize(is, &ns));
-  PetscCall(ISGetIndices(is, &idx));
-  /* sidx: S's row of each local row of A, -1 outside is */
-  PetscCall(PetscMalloc1(m + 1, &sidx));
-  for (PetscInt r = 0; r < m; r++) sidx[r] = -1;
-  for (PetscInt i = 0; i < ns; i++) sidx[idx[i] - rstart] = sstart + i;
-  /* the anchors' S rows, fetched from their owners */
-  for (PetscInt i = 0; i < ns; i++)
-    for (PetscInt t = 0; t < 2; t++) nleaf += (anc[2 * (idx[i] - rstart) + t] >= 0);
-  PetscCall(PetscMalloc3(nleaf + 1, &remote, nleaf + 1, &leafval, 2 * ns + 1, &sub));
-  nleaf = 0;
-  for (PetscInt i = 0; i < ns; i++)
-    for (PetscInt t = 0; t < 2; t++) {
-      PetscInt a = anc[2 * (idx[i] - rstart) + t];
-      if (a >= 0) remote[nleaf++] = a;
-    }
-  PetscCall(MatGetLayouts(A, &map, NULL));
-  PetscCall(PetscSFCreate(PetscObjectComm((PetscObject)A), &sf));
-  PetscCall(PetscSFSetGraphLayout(sf, map, nleaf, NULL, PETSC_COPY_VALUES, remote));
-  PetscCall(PetscSFBcastBegin(sf, MPIU_INT, sidx, leafval, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(sf, MPIU_INT, sidx, leafval, MPI_REPLACE));
-  PetscCall(PetscSFDestroy(&sf));
-  nleaf = 0;
-  for (PetscInt i = 0; i < ns; i++)
-    for (PetscInt t = 0; t < 2; t++) sub[2 * i + t] = anc[2 * (idx[i] - rstart) + t] >= 0 ? leafval[nleaf++] : -1;
-  PetscCall(ISRestoreIndices(is, &idx));
-  PetscCall(CmsMatSetOrderingAnchors(S, sub));
-  PetscCall(PetscFree3(remote, leafval, sub));
-  PetscCall(PetscFree(sidx));
   PetscFunctionReturn(0);
 }
 
