@@ -52,6 +52,12 @@ static PetscErrorCode MumpsRegisterEvents(void)
   PetscFunctionReturn(0);
 }
 
+/* INFOG(1) values of a workspace smaller than the factorization needs (ICNTL(14) helps). */
+static PetscBool WorkspaceShort(int e1)
+{
+  return (PetscBool)(e1 == -8 || e1 == -9 || e1 == -14 || e1 == -15 || e1 == -17 || e1 == -20);
+}
+
 /* INFOG(1) < 0 of the last MUMPS call is an error named by phase, with the usual causes. */
 static PetscErrorCode MumpsCheck(CmsMumps mu, const char what[])
 {
@@ -62,7 +68,7 @@ static PetscErrorCode MumpsCheck(CmsMumps mu, const char what[])
   e2 = (int)mu->id.INFOG(2);
   if (e1 >= 0) PetscFunctionReturn(0);
   PetscCheck(e1 != -10, mu->comm, PETSC_ERR_MAT_CH_ZRPVT, "%s: MUMPS found the matrix numerically singular (INFOG(1) = -10, %d pivots eliminated): the model is singular or not positive definite (free or under-supported part, or a mechanism)", what, e2);
-  PetscCheck(e1 != -9 && e1 != -8 && e1 != -14 && e1 != -15 && e1 != -17 && e1 != -20, mu->comm, PETSC_ERR_MEM, "%s: MUMPS workspace too small (INFOG(1) = %d, INFOG(2) = %d): raise -%smat_mumps_icntl_14 (memory relaxation in percent, default 20)", what, e1, e2, mu->prefix);
+  PetscCheck(!WorkspaceShort(e1), mu->comm, PETSC_ERR_MEM, "%s: MUMPS workspace too small (INFOG(1) = %d, INFOG(2) = %d): raise -%smat_mumps_icntl_14 (memory relaxation in percent, default 20)", what, e1, e2, mu->prefix);
   PetscCheck(e1 != -19, mu->comm, PETSC_ERR_MEM, "%s: the memory MUMPS may use (-%smat_mumps_icntl_23, %d MB) is too small (INFOG(1) = -19, INFOG(2) = %d)", what, mu->prefix, (int)mu->id.ICNTL(23), e2);
   PetscCheck(e1 != -13, mu->comm, PETSC_ERR_MEM, "%s: MUMPS could not allocate %d %s (INFOG(1) = -13): out of memory", what, e2 < 0 ? -e2 : e2, e2 < 0 ? "million entries" : "entries");
   SETERRQ(mu->comm, PETSC_ERR_LIB, "%s: MUMPS failed with INFOG(1) = %d, INFOG(2) = %d (see the MUMPS users' guide, section 8)", what, e1, e2);
@@ -97,7 +103,7 @@ static PetscErrorCode MumpsFactorNumeric(CmsMumps mu)
     mu->id.job = 2;
     dmumps_c(&mu->id);
     e1 = (int)mu->id.INFOG(1);
-    if (user || retry == 3 || !(e1 == -8 || e1 == -9 || e1 == -14 || e1 == -15 || e1 == -17 || e1 == -20)) break;
+    if (user || retry == 3 || !WorkspaceShort(e1)) break;
     PetscCall(PetscInfo(NULL, "MUMPS factorization (-%s): workspace too small (INFOG(1) = %d, INFOG(2) = %d) with ICNTL(14) = %d: again with %d\n", mu->prefix, e1, (int)mu->id.INFOG(2), (int)mu->id.ICNTL(14), 2 * (int)mu->id.ICNTL(14)));
     mu->id.ICNTL(14) *= 2;
   }
