@@ -156,7 +156,7 @@ static PetscErrorCode GatherOnRoot(CmsMumps mu, PetscInt n, const MUMPS_INT mine
     PetscInt64 tot = 0;
 
     for (PetscMPIInt r = 0; r < size; r++) tot += counts[r];
-    PetscCheck(tot <= PETSC_MPI_INT_MAX, PETSC_COMM_SELF, PETSC_ERR_SUP, "%" PetscInt64_FMT " values are too many to gather on one rank (the pattern for -factor_mat_mumps_icntl_7 1: use 4, PORD)", tot);
+    PetscCheck(tot <= PETSC_MPI_INT_MAX, PETSC_COMM_SELF, PETSC_ERR_SUP, "%" PetscInt64_FMT " values are too many to gather on one rank for an ordering of flexcms' (-%svertex_ordering, -%smat_mumps_icntl_7 1): use -%smat_mumps_icntl_7 4, PORD", tot, mu->prefix, mu->prefix, mu->prefix);
     displs[0] = 0;
     for (PetscMPIInt r = 0; r < size; r++) displs[r + 1] = displs[r] + counts[r];
     *total = (PetscInt)tot;
