@@ -4,3 +4,7 @@ cms_c_test(NAME test_cb_chain SOURCES test_cb_chain.c NP 1 2 ARGS -cms_progress 
 # solved by the eigensolver (-fixed_block_start_shared false): same results, one solve call fewer.
 cms_py_test(NAME test_shared_start SCRIPT test_shared_start.py)
 set_tests_properties(test_shared_start PROPERTIES PROCESSORS 2 LABELS e2e)
+# Block eigensolver: the first Gram-Schmidt pass against the last two blocks (default) against two
+# full passes (-<prefix>block_orth cgs2): the same eigenpairs, with restarts, deflation, multiple eigenvalues.
+cms_py_test(NAME test_block_orth SCRIPT test_block_orth.py)
+set_tests_properties(test_block_orth PROPERTIES PROCESSORS 2 LABELS e2e)

@@ -176,6 +176,7 @@ typedef struct {
   PetscInt  b, ncv, maxit;
   PetscReal tol, purify_tol;
   PetscBool start_shared; /* CmsEigenBlockStart hands out the start block (-<prefix>block_start_shared) */
+  PetscBool local_pass;   /* first Gram-Schmidt pass against the last two blocks only (-<prefix>block_orth local) */
 } BlockOpts;
 
 static PetscErrorCode GetOptions(const char prefix[], PetscInt nev, PetscInt room, BlockOpts *o)
@@ -205,6 +206,13 @@ static PetscErrorCode GetOptions(const char prefix[], PetscInt nev, PetscInt roo
   o->start_shared = PETSC_TRUE;
   PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%sblock_start_shared", prefix));
   PetscCall(PetscOptionsGetBool(NULL, NULL, opt, &o->start_shared, &flg));
+  {
+    const char *const kinds[] = {"cgs2", "local"};
+    PetscInt          kind    = 1;
+    PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%sblock_orth", prefix));
+    PetscCall(PetscOptionsGetEList(NULL, NULL, opt, kinds, 2, &kind, &flg));
+    o->local_pass = (PetscBool)(kind == 1);
+  }
   o->b = PetscMin(o->b, room);
   if (!o->ncv) o->ncv = 2 * nev + 9 * o->b;
   o->ncv = PetscMin(PetscMax(o->ncv, nev + 2 * o->b), room);
@@ -356,6 +364,7 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
     be = nv = k;
   }
 
+  PetscInt lo = 0; /* first column W = S V[:, bs:be] can couple with in exact arithmetic */
   for (;;) {
     PetscInt  m = be - bs, k, ncur;
     PetscReal spread;
@@ -375,14 +384,27 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
     PetscCall(MatDenseRestoreSubMatrix(MV, &MVb));
     PetscCall(PetscLogEventEnd(CMS_EVENT_BLOCK_SOLVE, 0, 0, 0, 0));
     nsolve += m;
-    /* orthogonalize against D and V[:, 0:nv] (twice); the coefficients are H[0:nv, bs:be] */
+    /* orthogonalize against D and V[:, 0:nv] (two passes); the coefficients are H[0:nv, bs:be] */
     PetscCall(PetscLogEventBegin(CMS_EVENT_BLOCK_ORTH, 0, 0, 0, 0));
     if (D) PetscCall(ProjectOut(Wm, D, MD, C, NULL, 0));
-    PetscCall(Cols(V, 0, nv, &Vall));
-    PetscCall(Cols(MV, 0, nv, &MVall));
     for (PetscInt j = bs; j < be; j++) /* computed afresh: they replace the arrow of a restart */
       for (PetscInt i = 0; i < nv; i++) H[i + j * o.ncv] = 0;
-    for (PetscInt pass = 0; pass < 2; pass++) PetscCall(ProjectOut(Wm, Vall, MVall, C, &H[bs * o.ncv], o.ncv));
+    /* S is M-self-adjoint, so S V[:, bs:be] couples only with the previous, its own and the next
+       block, and after a restart with the kept Ritz vectors (the arrow): with -block_orth local
+       the first pass is against V[:, lo:nv] and the second, against all of V, removes what
+       rounding and the loss of orthogonality leave (cgs2: two passes against all of V) */
+    if (o.local_pass && lo > 0) {
+      Mat Vl, MVl;
+      PetscCall(Cols(V, lo, nv, &Vl));
+      PetscCall(Cols(MV, lo, nv, &MVl));
+      PetscCall(ProjectOut(Wm, Vl, MVl, C, &H[lo + bs * o.ncv], o.ncv));
+      PetscCall(MatDenseRestoreSubMatrix(V, &Vl));
+      PetscCall(MatDenseRestoreSubMatrix(MV, &MVl));
+    }
+    PetscCall(Cols(V, 0, nv, &Vall));
+    PetscCall(Cols(MV, 0, nv, &MVall));
+    if (!(o.local_pass && lo > 0)) PetscCall(ProjectOut(Wm, Vall, MVall, C, &H[bs * o.ncv], o.ncv));
+    PetscCall(ProjectOut(Wm, Vall, MVall, C, &H[bs * o.ncv], o.ncv));
     if (D) PetscCall(ProjectOut(Wm, D, MD, C, NULL, 0));
     PetscCall(Cols(MW, 0, m, &MWm));
     PetscCall(CmsMatMatMult(B, Wm, MAT_REUSE_MATRIX, &MWm));
@@ -468,6 +490,7 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
         break;
       }
       if (nv + (nv - be) <= o.ncv) { /* room for another block */
+        lo = bs;
         bs = be;
         be = nv;
         continue;
@@ -517,6 +540,7 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
         PetscCall(MatDestroy(&X));
         PetscCall(MatDestroy(&MX));
         it++;
+        lo = 0;
         bs = keep;
         be = nv = keep + nq;
       }
