@@ -115,6 +115,9 @@ def parse_summary(text):
     m = re.search(r"factorization phases: analysis ([\d.eE+-]+) s .*, numeric ([\d.eE+-]+) s", text)
     if m:  # direct MUMPS interface only
         r["factor_analysis"], r["factor_numeric"] = float(m.group(1)), float(m.group(2))
+    m = re.search(r"factorization work: ([\d.eE+-]+) flops, ([\d.eE+-]+) on the busiest", text)
+    if m:  # MUMPS' statistics
+        r["factor_flops"], r["factor_flops_busiest"] = float(m.group(1)), float(m.group(2))
     m = re.search(r"DOF: (\d+) free, (\d+) fixed, (\d+) boundary; raw basis (\d+).*final (\d+) modes", text)
     if m:
         r["dof_free"], r["dof_fixed"], r["dof_boundary"], r["raw_basis"], r["final_modes"] = (int(g) for g in m.groups())

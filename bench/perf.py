@@ -17,6 +17,9 @@ one run of each per round, so that a comparison sees one machine state); per run
                  the factorization's two parts (MUMPS set-up, ordering and symbolic analysis;
                  the numeric phase, JOB = 2) and the ratio to the numeric phase alone, the
                  stricter reading of "the one numeric factorization" (direct MUMPS interface only)
+  flops, GFLOP/s per core
+                 MUMPS' flops of the elimination, and the busiest rank's flops per second of
+                 the numeric phase (that rank sets its time; compare with the BLAS' dgemm)
   stages         the summary's stage times; peak RSS of every rank (/usr/bin/time)
   error          max relative error of the first 10 elastic frequencies against the full model
                  (modal reduction of the same free part with the same spiders, cached)
@@ -108,6 +111,7 @@ def one_run(args, runner, msh, ref, label, np, extra, r):
     s["max_rel_error"] = max(abs(a - b) / b for a, b in zip(f[:NCMP], el))
     s["ratio"] = wall / s["numeric_factor"] if s.get("numeric_factor") else None
     s["ratio_numeric"] = wall / s["factor_numeric"] if s.get("factor_numeric") else None
+    s["gflops_numeric"] = s["factor_flops_busiest"] / s["factor_numeric"] * 1e-9 if s.get("factor_numeric") and s.get("factor_flops_busiest") else None
     if log:
         s["events"] = logged_events(log, args.events.split(","))
         os.remove(log)
@@ -141,6 +145,7 @@ def summarize(label, np, samples):
             "ratio": med([s["ratio"] for s in samples]), "stages": stages,
             "analysis": med([s.get("factor_analysis") for s in samples]), "numeric": med([s.get("factor_numeric") for s in samples]),
             "ratio_numeric": med([s.get("ratio_numeric") for s in samples]),
+            "flops": med([s.get("factor_flops") for s in samples]), "gflops_numeric": med([s.get("gflops_numeric") for s in samples]),
             "rss_mb_max_rank": max(max(s["rss_kb"] or [0]) for s in samples) / 1024.0,
             "max_rel_error": max(s["max_rel_error"] for s in samples), "eig_residual": max(s.get("eig_residual", 0) for s in samples),
             "dof_free": samples[0].get("dof_free"), "blas": samples[0].get("blas"), "samples": samples,
@@ -172,14 +177,14 @@ def table(meta, rows):
     out = [f"flexcms performance benchmark: {meta['mesh']}, {meta['dof']} free DOF, Craig-Bampton, 12 boundary DOF (2 RBE2 spiders), 20 fixed-boundary modes, orthonormalized, HDF5; "
            f"BLAS {meta['blas']}, {meta['ncores']} cores; medians of {meta['repeats']} run(s){', interleaved' if meta.get('interleave') else ''}; load average {meta['load_before']:.1f} before, {meta['load_after']:.1f} after", ""]
     names = sorted({k for r in rows if "stages" in r for k in r["stages"]}, key=lambda k: PAR_STAGES.index(k) if k in PAR_STAGES else 99)
-    out.append("| variant | ranks | wall [s] | factorization [s] | wall / factorization | analysis [s] | numeric phase [s] | wall / numeric phase | "
+    out.append("| variant | ranks | wall [s] | factorization [s] | wall / factorization | analysis [s] | numeric phase [s] | wall / numeric phase | flops | GFLOP/s per core | "
                + " | ".join(names) + " | peak RSS / rank [MB] | max rel. error (10 freq.) |")
-    out.append("|---|---|---|---|---|---|---|---|" + "---|" * len(names) + "---|---|")
+    out.append("|---|---|---|---|---|---|---|---|---|---|" + "---|" * len(names) + "---|---|")
     for r in rows:
         if "error" in r:
             out.append(f"| {r['label']} | {r['np']} | failed: {r['error']} |")
             continue
-        out.append(f"| {r['label']} | {r['np']} | {fmt(r['wall'])} | {fmt(r['factorization'])} | {fmt(r['ratio'])} | {fmt(r.get('analysis'))} | {fmt(r.get('numeric'))} | {fmt(r.get('ratio_numeric'))} | "
+        out.append(f"| {r['label']} | {r['np']} | {fmt(r['wall'])} | {fmt(r['factorization'])} | {fmt(r['ratio'])} | {fmt(r.get('analysis'))} | {fmt(r.get('numeric'))} | {fmt(r.get('ratio_numeric'))} | {fmt(r.get('flops'), '{:.3g}')} | {fmt(r.get('gflops_numeric'), '{:.1f}')} | "
                    + " | ".join(fmt(r["stages"].get(k)) for k in names)
                    + f" | {fmt(r['rss_mb_max_rank'], '{:.0f}')} | {fmt(r['max_rel_error'], '{:.2e}')} |")
     eff = [r for r in rows if "stages" in r]

@@ -230,6 +230,10 @@ typedef struct {
   PetscLogDouble total;             /* seconds, the analysis included */
   PetscBool      phases;            /* analysis and numeric known (direct MUMPS interface only) */
   PetscLogDouble analysis, numeric; /* its two parts: set-up, ordering, symbolic; the numeric phase */
+  PetscBool      stats;             /* MUMPS' statistics known (either interface; not for another solver) */
+  PetscReal      flops;             /* of the elimination, all ranks (RINFOG(3)) */
+  PetscReal      flops_busiest;     /* of the busiest rank (the largest RINFO(3)): it sets the numeric phase's time */
+  PetscInt64     entries;           /* in the factors (INFOG(29)); the largest over the factorizations */
 } CmsFactorTimes;
 typedef struct {
   KSP            ksp; /* PREONLY: PETSc's MUMPS Cholesky, or a shell around mumps */
@@ -258,6 +262,7 @@ PetscErrorCode CmsMumpsSolveArrays(CmsMumps mumps, PetscInt nrhs, const PetscSca
 PetscErrorCode CmsMumpsMatSolve(CmsMumps mumps, Mat B, Mat X);
 PetscErrorCode CmsMumpsGetInertia(CmsMumps mumps, PetscInt *nneg, PetscInt *nzero);
 PetscErrorCode CmsMumpsGetStats(CmsMumps mumps, PetscInt64 *factor_entries, PetscReal *flops, PetscInt *ordering);
+PetscErrorCode CmsMumpsGetLocalFlops(CmsMumps mumps, PetscReal *flops);
 PetscErrorCode CmsMumpsGetTimes(CmsMumps mumps, PetscLogDouble *analysis, PetscLogDouble *numeric);
 PetscErrorCode CmsMumpsDestroy(CmsMumps *mumps);
 /* X = A^{-1} B for dense B, X (same layout), in blocks of at most block_size columns. */

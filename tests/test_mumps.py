@@ -23,6 +23,10 @@ directly, distributed right-hand sides and solution) against PETSc's MATSOLVERMU
    small cube all succeed with the eigenvalues of a run with ICNTL(14) = 60;
  - the SLEPc eigensolver through the direct interface (a PCSHELL around it) gives the same
    eigenvalues;
+ - MUMPS' statistics (/timing/factor_flops, factor_flops_busiest_rank, factor_entries, the
+   summary's "factorization work"): the same through both interfaces for one analysis, the
+   values MUMPS reports (-info), the busiest rank's share between 1/size and all, absent for
+   another solver behind PETSc's interface (CHOLMOD);
  - bad input: a MUMPS control the interface sets itself (-factor_mat_mumps_icntl_18), a
    non-integer ICNTL, a non-numeric CNTL and an unknown -cms_mumps_interface value are errors
    naming the option (exit 2); MUMPS' memory
@@ -136,6 +140,40 @@ def test_vertex_ordering(c, ref_cb):
         c.true(f"-factor_vertex_ordering with {' '.join(map(str, extra))}: no result file", "/modes/shapes" not in bad, "")
 
 
+def factor_stats(res):
+    t = res.attrs["/timing"]
+    v = [float(np.ravel(t[k])[0]) for k in ("factor_flops", "factor_flops_busiest_rank", "factor_entries")]
+    return v[0], v[1], int(round(v[2]))
+
+
+def test_factor_stats(c):
+    """MUMPS' statistics in the summary and /timing: the direct interface's against PETSc's
+    (MatMumpsGetRinfog/Rinfo/Infog) for one analysis (2 ranks, PORD without node blocks, which
+    both interfaces then give MUMPS alike), and against the -info line; the busiest rank's share
+    between 1/size and all."""
+    same = [*CASES["cb, 2 RBE2 spiders"], "-factor_mat_mumps_icntl_15", 0, "-factor_vertex_ordering", 0]
+    d = fr.run([*same, "-cms_mumps_interface", "direct"], ranks=2, quiet=True)
+    p = fr.run([*same, "-cms_mumps_interface", "petsc"], ranks=2, quiet=True)
+    fd, fp = factor_stats(d), factor_stats(p)
+    c.less("factorization statistics, 2 ranks, one analysis: flops, direct vs PETSc's interface", abs(fd[0] - fp[0]) / fp[0], 1e-12, f"{fd[0]:.6e} vs {fp[0]:.6e}")
+    c.less("... the busiest rank's flops", abs(fd[1] - fp[1]) / fp[1], 1e-12, f"{fd[1]:.6e} vs {fp[1]:.6e}")
+    c.equal("... entries in the factors", fd[2], fp[2])
+    for np_ in (1, 2, 3):
+        r = fr.run([*CASES["cb, 2 RBE2 spiders"], "-info"], ranks=np_, quiet=True)
+        flops, busiest, entries = factor_stats(r)
+        m = re.search(r"MUMPS: ordering \d+ \(1: flexcms' PERM_IN\), (\d+) entries in the factors, ([0-9.e+-]+) flops", r.stdout)
+        c.true(f"{np_} rank(s): /timing's flops and entries are those MUMPS reported (-info)",
+               m is not None and int(m.group(1)) == entries and abs(float(m.group(2)) - flops) <= 1e-5 * flops, m.group(0) if m else "no -info line")
+        c.true(f"{np_} rank(s): the busiest rank's flops between 1/{np_} of all and all (below all on 2+ ranks)",
+               flops / np_ * (1 - 1e-12) <= busiest <= flops * (1 + 1e-12) and (np_ == 1 or busiest < flops * (1 - 1e-6)), f"{busiest:.4e} of {flops:.4e}")
+        line = re.search(r"factorization work: ([0-9.e+]+) flops, ([0-9.e+]+) on the busiest of (\d+) rank", r.stdout)
+        c.true(f"{np_} rank(s): the summary's work line says the same", line is not None and int(line.group(3)) == np_ and abs(float(line.group(1)) - flops) <= 1e-3 * flops
+               and abs(float(line.group(2)) - busiest) <= 1e-3 * busiest, line.group(0) if line else r.stdout[-300:])
+    o = fr.run([*CASES["cb, 2 RBE2 spiders"], "-cms_mumps_interface", "petsc", "-factor_pc_factor_mat_solver_type", "cholmod"], ranks=1, quiet=True)
+    c.true("another solver behind PETSc's interface (CHOLMOD): no MUMPS statistics in /timing or the summary",
+           "factor_flops" not in o.attrs["/timing"] and "factorization work" not in o.stdout, str(sorted(o.attrs["/timing"])))
+
+
 def eigen_diff(a, b):
     a, b = np.asarray(a, float), np.asarray(b, float)
     scale = max(np.max(np.abs(a)), 1e-300)
@@ -174,6 +212,7 @@ def main():
         c.less(f"node blocks vs none (-factor_mat_mumps_icntl_15 0), {np_} rank(s): eigenvalues", eigen_diff(eigenvalues(nb), eigenvalues(b)), 1e-10,
                "another ordering, the same factor")
     test_vertex_ordering(c, ref)
+    test_factor_stats(c)
     # MUMPS' workspace estimate falls short now and then on 3 ranks for this small cube with the
     # vertex ordering (dynamic scheduling: 5 of 12 runs by hand): the interface repeats the
     # numeric phase with twice the memory relaxation

@@ -225,6 +225,14 @@ static PetscErrorCode WriteAttributes(CmsH5 h5, CmsModel model, CmsReduction red
       v = red->factor.numeric;
       PetscCall(CmsH5SetAttrReal(h5, "/timing", "factor_numeric", 1, &v));
     }
+    if (red->factor.stats) { /* MUMPS' statistics (either interface) */
+      v = red->factor.flops;
+      PetscCall(CmsH5SetAttrReal(h5, "/timing", "factor_flops", 1, &v));
+      v = red->factor.flops_busiest;
+      PetscCall(CmsH5SetAttrReal(h5, "/timing", "factor_flops_busiest_rank", 1, &v));
+      v = (PetscReal)red->factor.entries;
+      PetscCall(CmsH5SetAttrReal(h5, "/timing", "factor_entries", 1, &v));
+    }
   }
   PetscCall(CmsH5SetAttrInt(h5, "/timing", "numeric_factorizations", 1, &red->factor.n));
   PetscFunctionReturn(0);

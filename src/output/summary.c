@@ -38,6 +38,13 @@ PetscErrorCode CmsSummaryPrint(MPI_Comm comm, CmsModel model, CmsReduction red, 
   }
   PetscCall(PetscPrintf(comm, "  numeric factorizations: %" PetscInt_FMT " (%.3f s)\n", red->factor.n, red->factor.total));
   if (red->factor.phases) PetscCall(PetscPrintf(comm, "  factorization phases: analysis %.3f s (set-up, ordering, symbolic), numeric %.3f s\n", red->factor.analysis, red->factor.numeric));
+  if (red->factor.stats) {
+    PetscMPIInt size;
+    PetscCallMPI(MPI_Comm_size(comm, &size));
+    PetscCall(PetscPrintf(comm, "  factorization work: %.3e flops, %.3e on the busiest of %d rank(s)", (double)red->factor.flops, (double)red->factor.flops_busiest, (int)size));
+    if (red->factor.phases && red->factor.numeric > 0) PetscCall(PetscPrintf(comm, " (%.1f GFLOP/s there in the numeric phase)", (double)(red->factor.flops_busiest / red->factor.numeric * 1e-9)));
+    PetscCall(PetscPrintf(comm, ", %" PetscInt64_FMT " entries in the factors\n", red->factor.entries));
+  }
   if (red->sturm_count >= 0) PetscCall(PetscPrintf(comm, "  -cms_fmax %g Hz: Sturm count %" PetscInt_FMT " eigenvalues below it, all computed\n", (double)red->fmax, red->sturm_count));
   if (red->shift != 0) PetscCall(PetscPrintf(comm, "  shift sigma = %.6e (rad/s)^2\n", (double)red->shift));
   PetscCall(PetscPrintf(comm, "  stage times [s]:"));

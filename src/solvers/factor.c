@@ -118,6 +118,42 @@ static PetscErrorCode MumpsDirect(PetscBool *direct)
   PetscFunctionReturn(0);
 }
 
+/* MUMPS' statistics of the factorization, the same on every rank: flops (all ranks and the busiest),
+   entries in the factors; from either interface, none for another solver behind PETSc's. */
+static PetscErrorCode FactorStats(CmsFactor *f)
+{
+  MPI_Comm  comm = PetscObjectComm((PetscObject)f->A);
+  PetscReal local = 0;
+
+  PetscFunctionBeginUser;
+  f->times.stats = PETSC_FALSE;
+  if (f->mumps) {
+    PetscCall(CmsMumpsGetStats(f->mumps, &f->times.entries, &f->times.flops, NULL));
+    PetscCall(CmsMumpsGetLocalFlops(f->mumps, &local));
+  } else {
+    PC            pc;
+    Mat           F;
+    MatSolverType type;
+    PetscBool     mumps;
+    PetscInt      e;
+
+    PetscCall(KSPGetPC(f->ksp, &pc));
+    PetscCall(PCFactorGetMatSolverType(pc, &type));
+    PetscCall(PetscStrcmp(type, MATSOLVERMUMPS, &mumps));
+    if (!mumps) PetscFunctionReturn(0);
+    PetscCall(PCFactorGetMatrix(pc, &F));
+    PetscCall(MatMumpsGetRinfog(F, 3, &f->times.flops));
+    PetscCall(MatMumpsGetRinfo(F, 3, &local));
+    PetscCall(MatMumpsGetInfog(F, 29, &e));
+    f->times.entries = e >= 0 ? (PetscInt64)e : -(PetscInt64)e * 1000000; /* negative: millions */
+  }
+  PetscCallMPI(MPIU_Allreduce(&local, &f->times.flops_busiest, 1, MPIU_REAL, MPIU_MAX, comm));
+  PetscCallMPI(MPI_Bcast(&f->times.flops, 1, MPIU_REAL, 0, comm));
+  PetscCallMPI(MPI_Bcast(&f->times.entries, 1, MPIU_INT64, 0, comm));
+  f->times.stats = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTimer *timer, CmsFactor *f)
 {
   PetscBool      direct;
@@ -160,6 +196,7 @@ PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTim
     }
     PetscCheck(nzero == 0 && nneg == nlag, PetscObjectComm((PetscObject)A), PETSC_ERR_MAT_CH_ZRPVT, "factorization of %s: the model is singular or not positive definite on its RBE3 constraints (%" PetscInt_FMT " negative and %" PetscInt_FMT " zero pivots, expected %" PetscInt_FMT " and 0): a free or under-supported part, a mechanism, or dependent RBE3 constraints", prefix, nneg, nzero, nlag);
   }
+  PetscCall(FactorStats(f));
   { /* rank 0's times on every rank (the summary prints them, the ranks write the same attributes);
        with the direct interface also its two phases, sub-intervals of [t0, t1] */
     PetscLogDouble t[3] = {t1 - t0, 0, 0};
@@ -183,6 +220,10 @@ void CmsFactorTimesAdd(CmsFactorTimes *acc, const CmsFactorTimes *prev)
   acc->phases = (PetscBool)(acc->phases && prev->phases);
   acc->analysis += prev->analysis;
   acc->numeric += prev->numeric;
+  acc->stats = (PetscBool)(acc->stats && prev->stats);
+  acc->flops += prev->flops;
+  acc->flops_busiest += prev->flops_busiest;
+  acc->entries = PetscMax(acc->entries, prev->entries); /* the factors are never held at once */
 }
 
 PetscErrorCode CmsFactorMatSolve(CmsFactor *f, Mat B, Mat X, PetscInt block_size, const char what[])

@@ -566,6 +566,14 @@ PetscErrorCode CmsMumpsGetStats(CmsMumps mu, PetscInt64 *factor_entries, PetscRe
   PetscFunctionReturn(0);
 }
 
+/* Flops of the elimination on this rank (RINFO(3)). */
+PetscErrorCode CmsMumpsGetLocalFlops(CmsMumps mu, PetscReal *flops)
+{
+  PetscFunctionBeginUser;
+  *flops = mu->id.rinfo[2];
+  PetscFunctionReturn(0);
+}
+
 /* Number of negative and zero pivots (INFOG(12); INFOG(28) with ICNTL(24) = 1). */
 PetscErrorCode CmsMumpsGetInertia(CmsMumps mu, PetscInt *nneg, PetscInt *nzero)
 {
