@@ -1,8 +1,9 @@
 /* The interior block A_ii and the interior-boundary columns A_ib of an AIJ matrix, in one pass
    over its local rows. MatCreateSubMatrix is general (any row and column sets, gathers the column
-   set on every rank) and takes about 60 ms per call on the benchmark part; here the rows and
-   columns of A_ii are the same set, so one new numbering, sent to the ghost columns by one
-   PetscSF broadcast, builds both CSR blocks directly (MatCreateMPIAIJWithSplitArrays). */
+   set on every rank) and takes about 60 ms per call on the benchmark part on 2 ranks, and on one
+   rank it sorts every row again (0.12 s for K and M); here the rows and columns of A_ii are the
+   same set, so one new numbering, sent to the ghost columns by one PetscSF broadcast, builds both
+   CSR blocks directly (MatCreateMPIAIJWithSplitArrays, MatCreateSeqAIJWithArrays). */
 #include "flexcms.h"
 #include <petscsf.h>
 
@@ -39,11 +40,11 @@ PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib)
 {
   MPI_Comm           comm = PetscObjectComm((PetscObject)A);
   Mat                Ad, Ao;
-  const PetscInt    *garray, *ia, *ja, *ib, *jb, *ii, *bb;
-  const PetscScalar *va, *vb;
+  const PetscInt    *garray, *ia, *ja, *ib = NULL, *jb = NULL, *ii, *bb;
+  const PetscScalar *va, *vb = NULL;
   PetscInt           m, rstart, ni, nb, nb_glob, istart = 0, bstart = 0, nghost, nd = 0, no = 0;
   PetscInt          *newcol, *ghostcol; /* per local row / ghost column: >= 0 interior (new global index), < 0: -(boundary column + 1) */
-  PetscBool          ismpi, done;
+  PetscBool          ismpi, isseq, done;
   PetscSF            sf;
   PetscLayout        cmap;
   PetscInt          *di, *dj, *oi, *oj, *sub;
@@ -51,27 +52,8 @@ PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib)
 
   PetscFunctionBeginUser;
   PetscCall(PetscObjectTypeCompare((PetscObject)A, MATMPIAIJ, &ismpi));
-  if (!ismpi) { /* one rank: PETSc's sequential extraction is fast */
-    PetscCall(MatCreateSubMatrix(A, is_i, is_i, MAT_INITIAL_MATRIX, Aii));
-    PetscCall(MatGetLocalSize(A, &m, NULL));
-    PetscCall(ISGetLocalSize(is_i, &ni));
-    PetscCall(ISGetIndices(is_i, &ii));
-    PetscCall(PetscMalloc1(m + 1, &newcol));
-    for (PetscInt r = 0; r < m; r++) newcol[r] = -1;
-    for (PetscInt k = 0; k < ni; k++) newcol[ii[k]] = k;
-    PetscCall(SubAnchors(A, ni, ii, 0, m, newcol, 0, NULL, NULL, &sub));
-    PetscCall(ISRestoreIndices(is_i, &ii));
-    PetscCall(PetscFree(newcol));
-    if (sub) PetscCall(CmsMatSetOrderingAnchors(*Aii, sub));
-    PetscCall(PetscFree(sub));
-    if (Bib) {
-      Mat Aib;
-      PetscCall(MatCreateSubMatrix(A, is_i, is_b, MAT_INITIAL_MATRIX, &Aib));
-      PetscCall(MatConvert(Aib, MATDENSE, MAT_INITIAL_MATRIX, Bib));
-      PetscCall(MatDestroy(&Aib));
-    }
-    PetscFunctionReturn(0);
-  }
+  PetscCall(PetscObjectTypeCompare((PetscObject)A, MATSEQAIJ, &isseq));
+  PetscCheck(ismpi || isseq, comm, PETSC_ERR_SUP, "CmsMatSplitInterior: an AIJ matrix is expected");
   PetscCall(MatGetOwnershipRange(A, &rstart, NULL));
   PetscCall(MatGetLocalSize(A, &m, NULL));
   PetscCall(ISGetLocalSize(is_i, &ni));
@@ -80,8 +62,15 @@ PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib)
   PetscCall(CmsExclusiveScan(comm, ni, &istart));
   PetscCall(CmsExclusiveScan(comm, nb, &bstart));
   PetscCall(ISGetSize(is_b, &nb_glob));
-  PetscCall(MatMPIAIJGetSeqAIJ(A, &Ad, &Ao, &garray));
-  PetscCall(MatGetSize(Ao, NULL, &nghost));
+  if (ismpi) {
+    PetscCall(MatMPIAIJGetSeqAIJ(A, &Ad, &Ao, &garray));
+    PetscCall(MatGetSize(Ao, NULL, &nghost));
+  } else { /* one rank: the whole matrix is the "diagonal" block, no ghost columns */
+    Ad     = A;
+    Ao     = NULL;
+    garray = NULL;
+    nghost = 0;
+  }
 
   /* the new column of every local row and of every ghost column */
   PetscCall(PetscMalloc2(m, &newcol, nghost, &ghostcol));
@@ -89,23 +78,28 @@ PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib)
   PetscCall(ISGetIndices(is_b, &bb));
   for (PetscInt k = 0; k < ni; k++) newcol[ii[k] - rstart] = istart + k;
   for (PetscInt k = 0; k < nb; k++) newcol[bb[k] - rstart] = -(bstart + k + 1);
-  PetscCall(MatGetLayouts(A, NULL, &cmap));
-  PetscCall(PetscSFCreate(comm, &sf));
-  PetscCall(PetscSFSetGraphLayout(sf, cmap, nghost, NULL, PETSC_COPY_VALUES, garray));
-  PetscCall(PetscSFBcastBegin(sf, MPIU_INT, newcol, ghostcol, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(sf, MPIU_INT, newcol, ghostcol, MPI_REPLACE));
-  PetscCall(PetscSFDestroy(&sf));
+  if (Ao) {
+    PetscCall(MatGetLayouts(A, NULL, &cmap));
+    PetscCall(PetscSFCreate(comm, &sf));
+    PetscCall(PetscSFSetGraphLayout(sf, cmap, nghost, NULL, PETSC_COPY_VALUES, garray));
+    PetscCall(PetscSFBcastBegin(sf, MPIU_INT, newcol, ghostcol, MPI_REPLACE));
+    PetscCall(PetscSFBcastEnd(sf, MPIU_INT, newcol, ghostcol, MPI_REPLACE));
+    PetscCall(PetscSFDestroy(&sf));
+  }
 
   PetscCall(MatGetRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &m, &ia, &ja, &done));
   PetscCheck(done, comm, PETSC_ERR_SUP, "no CSR access to the diagonal block");
-  PetscCall(MatGetRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &m, &ib, &jb, &done));
-  PetscCheck(done, comm, PETSC_ERR_SUP, "no CSR access to the off-diagonal block");
   PetscCall(MatSeqAIJGetArrayRead(Ad, &va));
-  PetscCall(MatSeqAIJGetArrayRead(Ao, &vb));
+  if (Ao) {
+    PetscCall(MatGetRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &m, &ib, &jb, &done));
+    PetscCheck(done, comm, PETSC_ERR_SUP, "no CSR access to the off-diagonal block");
+    PetscCall(MatSeqAIJGetArrayRead(Ao, &vb));
+  }
   for (PetscInt k = 0; k < ni; k++) {
     PetscInt r = ii[k] - rstart;
     for (PetscInt q = ia[r]; q < ia[r + 1]; q++) nd += newcol[ja[q]] >= 0;
-    for (PetscInt q = ib[r]; q < ib[r + 1]; q++) no += ghostcol[jb[q]] >= 0;
+    if (Ao)
+      for (PetscInt q = ib[r]; q < ib[r + 1]; q++) no += ghostcol[jb[q]] >= 0;
   }
   PetscCall(PetscMalloc1(ni + 1, &di));
   PetscCall(PetscMalloc1(PetscMax(nd, 1), &dj));
@@ -135,7 +129,7 @@ PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib)
           da[nd++] = va[q];
         } else if (b) b[k + (-c - 1) * ldb] = va[q];
       }
-      for (PetscInt q = ib[r]; q < ib[r + 1]; q++) {
+      for (PetscInt q = Ao ? ib[r] : 0; q < (Ao ? ib[r + 1] : 0); q++) {
         PetscInt c = ghostcol[jb[q]];
         if (c >= 0) {
           oj[no]   = c;
@@ -152,9 +146,11 @@ PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib)
     }
   }
   PetscCall(MatSeqAIJRestoreArrayRead(Ad, &va));
-  PetscCall(MatSeqAIJRestoreArrayRead(Ao, &vb));
   PetscCall(MatRestoreRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &m, &ia, &ja, &done));
-  PetscCall(MatRestoreRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &m, &ib, &jb, &done));
+  if (Ao) {
+    PetscCall(MatSeqAIJRestoreArrayRead(Ao, &vb));
+    PetscCall(MatRestoreRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &m, &ib, &jb, &done));
+  }
   PetscCall(MatGetLocalSize(A, &m, NULL)); /* MatRestoreRowIJ does not keep it */
   PetscCall(SubAnchors(A, ni, ii, rstart, m, newcol, nghost, garray, ghostcol, &sub));
   PetscCall(ISRestoreIndices(is_i, &ii));
