@@ -261,8 +261,7 @@ PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMump
 PetscErrorCode CmsMumpsSolveArrays(CmsMumps mumps, PetscInt nrhs, const PetscScalar b[], PetscInt ldb, PetscScalar x[], PetscInt ldx);
 PetscErrorCode CmsMumpsMatSolve(CmsMumps mumps, Mat B, Mat X);
 PetscErrorCode CmsMumpsGetInertia(CmsMumps mumps, PetscInt *nneg, PetscInt *nzero);
-PetscErrorCode CmsMumpsGetStats(CmsMumps mumps, PetscInt64 *factor_entries, PetscReal *flops, PetscInt *ordering);
-PetscErrorCode CmsMumpsGetLocalFlops(CmsMumps mumps, PetscReal *flops);
+PetscErrorCode CmsMumpsGetStats(CmsMumps mumps, PetscInt64 *factor_entries, PetscReal *flops, PetscReal *flops_local, PetscInt *ordering);
 PetscErrorCode CmsMumpsGetTimes(CmsMumps mumps, PetscLogDouble *analysis, PetscLogDouble *numeric);
 PetscErrorCode CmsMumpsDestroy(CmsMumps *mumps);
 /* X = A^{-1} B for dense B, X (same layout), in blocks of at most block_size columns. */

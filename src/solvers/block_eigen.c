@@ -368,6 +368,7 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
   for (;;) {
     PetscInt  m = be - bs, k, ncur;
     PetscReal spread;
+    PetscBool local = (PetscBool)(o.local_pass && lo > 0); /* the first pass against V[:, lo:nv] only */
     Mat      MVb, Vall, MVall, Wm, MWm;
 
     /* W = S V[:, bs:be] (the start block's image already at hand if the caller solved it) */
@@ -393,7 +394,7 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
        block, and after a restart with the kept Ritz vectors (the arrow): with -block_orth local
        the first pass is against V[:, lo:nv] and the second, against all of V, removes what
        rounding and the loss of orthogonality leave (cgs2: two passes against all of V) */
-    if (o.local_pass && lo > 0) {
+    if (local) {
       Mat Vl, MVl;
       PetscCall(Cols(V, lo, nv, &Vl));
       PetscCall(Cols(MV, lo, nv, &MVl));
@@ -403,7 +404,7 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
     }
     PetscCall(Cols(V, 0, nv, &Vall));
     PetscCall(Cols(MV, 0, nv, &MVall));
-    if (!(o.local_pass && lo > 0)) PetscCall(ProjectOut(Wm, Vall, MVall, C, &H[bs * o.ncv], o.ncv));
+    if (!local) PetscCall(ProjectOut(Wm, Vall, MVall, C, &H[bs * o.ncv], o.ncv));
     PetscCall(ProjectOut(Wm, Vall, MVall, C, &H[bs * o.ncv], o.ncv));
     if (D) PetscCall(ProjectOut(Wm, D, MD, C, NULL, 0));
     PetscCall(Cols(MW, 0, m, &MWm));

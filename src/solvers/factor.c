@@ -118,8 +118,9 @@ static PetscErrorCode MumpsDirect(PetscBool *direct)
   PetscFunctionReturn(0);
 }
 
-/* MUMPS' statistics of the factorization, the same on every rank: flops (all ranks and the busiest),
-   entries in the factors; from either interface, none for another solver behind PETSc's. */
+/* MUMPS' statistics of the factorization, the same on every rank: flops (all ranks, from RINFOG,
+   and the busiest rank's), entries in the factors (INFOG: global on every rank); from either
+   interface, none for another solver behind PETSc's. */
 static PetscErrorCode FactorStats(CmsFactor *f)
 {
   MPI_Comm  comm = PetscObjectComm((PetscObject)f->A);
@@ -128,8 +129,7 @@ static PetscErrorCode FactorStats(CmsFactor *f)
   PetscFunctionBeginUser;
   f->times.stats = PETSC_FALSE;
   if (f->mumps) {
-    PetscCall(CmsMumpsGetStats(f->mumps, &f->times.entries, &f->times.flops, NULL));
-    PetscCall(CmsMumpsGetLocalFlops(f->mumps, &local));
+    PetscCall(CmsMumpsGetStats(f->mumps, &f->times.entries, &f->times.flops, &local, NULL));
   } else {
     PC            pc;
     Mat           F;
@@ -148,8 +148,6 @@ static PetscErrorCode FactorStats(CmsFactor *f)
     f->times.entries = e >= 0 ? (PetscInt64)e : -(PetscInt64)e * 1000000; /* negative: millions */
   }
   PetscCallMPI(MPIU_Allreduce(&local, &f->times.flops_busiest, 1, MPIU_REAL, MPIU_MAX, comm));
-  PetscCallMPI(MPI_Bcast(&f->times.flops, 1, MPIU_REAL, 0, comm));
-  PetscCallMPI(MPI_Bcast(&f->times.entries, 1, MPIU_INT64, 0, comm));
   f->times.stats = PETSC_TRUE;
   PetscFunctionReturn(0);
 }

@@ -528,7 +528,7 @@ PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMump
     PetscReal  flops;
     PetscInt   ordering;
 
-    PetscCall(CmsMumpsGetStats(mu, &entries, &flops, &ordering));
+    PetscCall(CmsMumpsGetStats(mu, &entries, &flops, NULL, &ordering));
     PetscCall(PetscInfo(A, "MUMPS: ordering %" PetscInt_FMT " (1: flexcms' PERM_IN), %" PetscInt64_FMT " entries in the factors, %g flops\n", ordering, entries, (double)flops));
   }
   /* the triplets are no longer needed (no refactorization) */
@@ -556,21 +556,15 @@ PetscErrorCode CmsMumpsGetTimes(CmsMumps mu, PetscLogDouble *analysis, PetscLogD
   PetscFunctionReturn(0);
 }
 
-/* Entries in the factors (INFOG(29), or -INFOG(29) millions) and flops of the elimination (RINFOG(3)). */
-PetscErrorCode CmsMumpsGetStats(CmsMumps mu, PetscInt64 *factor_entries, PetscReal *flops, PetscInt *ordering)
+/* Entries in the factors (INFOG(29), or -INFOG(29) millions), flops of the elimination on all
+   ranks (RINFOG(3)) and on this one (RINFO(3)), the ordering used (INFOG(7)); any may be NULL. */
+PetscErrorCode CmsMumpsGetStats(CmsMumps mu, PetscInt64 *factor_entries, PetscReal *flops, PetscReal *flops_local, PetscInt *ordering)
 {
   PetscFunctionBeginUser;
   if (factor_entries) *factor_entries = mu->id.INFOG(29) >= 0 ? (PetscInt64)mu->id.INFOG(29) : -(PetscInt64)mu->id.INFOG(29) * 1000000;
   if (flops) *flops = mu->id.rinfog[2];
+  if (flops_local) *flops_local = mu->id.rinfo[2];
   if (ordering) *ordering = (PetscInt)mu->id.INFOG(7);
-  PetscFunctionReturn(0);
-}
-
-/* Flops of the elimination on this rank (RINFO(3)). */
-PetscErrorCode CmsMumpsGetLocalFlops(CmsMumps mu, PetscReal *flops)
-{
-  PetscFunctionBeginUser;
-  *flops = mu->id.rinfo[2];
   PetscFunctionReturn(0);
 }
 
