@@ -9,7 +9,7 @@ S = A^{-1} M is M-self-adjoint, so in exact arithmetic the two compute the same 
    happen;
  - modal reduction of the free structured cube (deflated rigid modes, multiple eigenvalues of its
    symmetry): the same eigenvalues and the same copies;
- - an unknown value is an error naming the option (exit 2)."""
+ - an unknown value is an error naming the option (exit 2), and no result file is written."""
 import re
 
 import flexcms_run as fr  # first: it switches to an interpreter with h5py/numpy if needed
@@ -68,6 +68,7 @@ def main():
     out = bad.stderr + bad.stdout
     c.equal("-fixed_block_orth mgs (unknown): exit code", bad.rc, 2)
     c.true("-fixed_block_orth mgs: the message names the option", "block_orth" in out, out.strip()[:200])
+    c.true("-fixed_block_orth mgs: no result file", "/modes/shapes" not in bad, "")
     c.finish()
 
 
