@@ -273,9 +273,18 @@ void CmsFactorTimesAdd(CmsFactorTimes *acc, const CmsFactorTimes *prev);
    columns; other matrix types fall back to MatMatMult. */
 PetscErrorCode CmsMatMatMult(Mat A, Mat X, MatReuse scall, Mat *Y);
 PetscErrorCode CmsMatMatMultKronRows(Mat A, PetscInt *rows);
-/* A(is_i, is_i) as AIJ and (optionally) A(is_i, is_b) as dense, is_i and is_b complementary sets
-   of the local rows (one pass; src/solvers/submat.c). */
-PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib);
+/* The rows and columns is_b (this rank's rows, global indices) of an AIJ matrix decoupled in
+   place: set to zero, the diagonal of a boundary row to diag; *Bib (optional): the dense columns
+   A(:, is_b) with zero boundary rows, taken before. A carries is_b (CmsMatGetDecoupledRows) until
+   CmsMatRecouple puts the values back (src/solvers/submat.c). */
+typedef struct _n_CmsDecoupled *CmsDecoupled;
+PetscErrorCode CmsMatDecouple(Mat A, IS is_b, PetscScalar diag, Mat *Bib, CmsDecoupled *saved);
+PetscErrorCode CmsMatRecouple(CmsDecoupled *saved);
+PetscErrorCode CmsMatGetDecoupledRows(Mat A, IS *rows);
+PetscErrorCode CmsMatCopyDecoupledRows(Mat A, Mat B);
+/* Collective: per local row (*local) and ghost column of the off-diagonal block (*ghost) the
+   position of the decoupled row, or -1; both NULL if A has none. Free with PetscFree. */
+PetscErrorCode CmsMatDecoupledMasks(Mat A, PetscInt **local, PetscInt **ghost);
 /* A square AIJ matrix on CSR arrays it takes over and frees (src/assembly/csr.c). */
 PetscErrorCode CmsMatCreateOnArrays(MPI_Comm comm, PetscInt m, PetscInt N, PetscInt *di, PetscInt *dj, PetscScalar *da, PetscInt *oi, PetscInt *oj, PetscScalar *oa, Mat *A);
 /* Number of eigenvalues of (A, B) below lambda, from the inertia of A - lambda B. */

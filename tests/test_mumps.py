@@ -7,13 +7,14 @@ directly, distributed right-hand sides and solution) against PETSc's MATSOLVERMU
    largest principal angle below 1e-8), on 1, 2 and 3 ranks (the solution moved from MUMPS' distribution to PETSc's
    rows by the interface's PetscSF, a different distribution on every rank count);
  - the analysis on node blocks (ICNTL(15) = 1, the default: one block of 3 DOFs per interior
-   node) and without them give the same eigenvalues;
+   node, one per boundary DOF, which Craig-Bampton decouples in K: K_d = [K_ii 0; 0 I]) and without
+   them give the same eigenvalues;
  - the METIS nested-dissection ordering handed to MUMPS as PERM_IN (-factor_mat_mumps_icntl_7 1,
    the pattern gathered on rank 0) gives the same eigenvalues on 1 and 2 ranks;
  - the vertex-graph ordering (-factor_vertex_ordering, the default on 2+ ranks: METIS ND of the
    vertices, every mid-edge node right after its earlier endpoint, PERM_IN; PORD on 1 rank and
    with -factor_vertex_ordering 0) gives the same eigenvalues as PORD on 1 and 2 ranks, for
-   Craig-Bampton's K_ii (the mesh's anchors carried to the sub-matrix) and a free modal run
+   Craig-Bampton's K_ii (K with its boundary rows decoupled, the mesh's anchors) and a free modal run
    (K - sigma M) on tet10 and hex20; MUMPS used the given ordering (and PORD where it should);
    the rows on mid-edge nodes it found (and for tet10 the vertices) are those of the mesh file,
    counted independently here; it refuses PETSc's interface and a second ordering
@@ -105,7 +106,8 @@ def test_vertex_ordering(c, ref_cb):
     free = {"tet10": ["-mesh", fr.mesh("bar_tet10"), *fr.material(E, NU, RHO), "-cms_method", "modal", "-cms_nmodes", 8],
             "hex20": ["-mesh", fr.mesh("cantilever_hex20"), *fr.material(E, NU, RHO), "-cms_method", "modal", "-cms_nmodes", 8]}
     counts = {"tet10": solid_nodes("bar_tet10"), "hex20": solid_nodes("cantilever_hex20")}
-    # Craig-Bampton's K_ii: the spiders' dependent nodes (the end faces' nodes) have no rows
+    # Craig-Bampton's K_ii: the spiders' dependent nodes (the end faces' nodes) have no rows, the
+    # decoupled boundary rows (the spider masters) are no mid-edge nodes
     vert, mid = counts["tet10"]
     ends = group_nodes("bar_tet10", {"end_a", "end_b"})
     kii_mid_rows = 3 * len(mid - ends)
@@ -115,7 +117,7 @@ def test_vertex_ordering(c, ref_cb):
         c.true(f"vertex ordering, cb, {np_} rank(s): MUMPS used the given ordering (INFOG(7) = 1)", "MUMPS: ordering 1 " in v.stdout,
                [l for l in v.stdout.splitlines() if "MUMPS: ordering" in l][:1])
         got = vertex_ordering_counts(v.stdout)
-        c.equal(f"vertex ordering, cb, {np_} rank(s): K_ii's rows on mid-edge nodes (the anchors carried to the sub-matrix), all placed after an endpoint, vs the mesh file",
+        c.equal(f"vertex ordering, cb, {np_} rank(s): K_ii's rows on mid-edge nodes, all placed after an endpoint, vs the mesh file",
                 got and (got[2], got[3]), (kii_mid_rows, kii_mid_rows), "the mesh's mid-edge nodes off the spider faces")
         for kind, args in free.items():
             p = fr.run([*args, "-factor_vertex_ordering", "0"], ranks=np_, quiet=True)
@@ -149,9 +151,10 @@ def factor_stats(res):
 def test_factor_stats(c):
     """MUMPS' statistics in the summary and /timing: the direct interface's against PETSc's
     (MatMumpsGetRinfog/Rinfo/Infog) for one analysis (2 ranks, PORD without node blocks, which
-    both interfaces then give MUMPS alike), and against the -info line; the busiest rank's share
-    between 1/size and all."""
-    same = [*CASES["cb, 2 RBE2 spiders"], "-factor_mat_mumps_icntl_15", 0, "-factor_vertex_ordering", 0]
+    both interfaces then give MUMPS alike: Craig-Chang's K - sigma M; Craig-Bampton's K_d is not
+    alike, PETSc's interface keeps the zero couplings of its decoupled boundary rows in the
+    pattern), and against the -info line; the busiest rank's share between 1/size and all."""
+    same = [*CASES["cc, 2 RBE2 spiders"], "-factor_mat_mumps_icntl_15", 0, "-factor_vertex_ordering", 0]
     d = fr.run([*same, "-cms_mumps_interface", "direct"], ranks=2, quiet=True)
     p = fr.run([*same, "-cms_mumps_interface", "petsc"], ranks=2, quiet=True)
     fd, fp = factor_stats(d), factor_stats(p)
@@ -206,8 +209,9 @@ def main():
         b = fr.run([*CASES["cb, 2 RBE2 spiders"], "-info"], ranks=np_, quiet=True)
         lines = [l for l in b.stdout.splitlines() if "MUMPS analysis on" in l]
         nums = [int(w) for w in lines[0].replace("(", " ").split() if w.isdigit()] if lines else []
-        c.true(f"node blocks, {np_} rank(s): every interior node of the spider model is one block of 3 DOFs (nblk = n/3)",
-               len(nums) == 2 and 3 * nums[0] == nums[1], lines[:1])
+        nbd = 12  # the two spider masters' 6 DOFs, the boundary, decoupled: a block each
+        c.true(f"node blocks, {np_} rank(s): every interior node of the spider model is one block of 3 DOFs, every boundary DOF one (nblk = (n - 12)/3 + 12)",
+               len(nums) == 2 and 3 * (nums[0] - nbd) == nums[1] - nbd, lines[:1])
         nb = fr.run([*CASES["cb, 2 RBE2 spiders"], "-factor_mat_mumps_icntl_15", 0], ranks=np_, quiet=True)
         c.less(f"node blocks vs none (-factor_mat_mumps_icntl_15 0), {np_} rank(s): eigenvalues", eigen_diff(eigenvalues(nb), eigenvalues(b)), 1e-10,
                "another ordering, the same factor")

@@ -5,55 +5,57 @@
 static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
 {
   MPI_Comm          comm = red->comm;
-  IS                is_b = red->is_b, is_i;
-  Mat               Kii, Mii, B, X0 = NULL, Bx, Y;
-  Vec               wi = NULL;
+  IS                is_b = red->is_b;
+  Mat               B, X0 = NULL, Bx, Y;
+  CmsDecoupled      dk = NULL, dm = NULL;
   CmsFactor         f;
   CmsEigenResult    eig;
-  PetscInt          rstart, rend, nb, ni, nm = red->nmodes, nb_loc, ni_loc, bstart = 0, nx = 0;
-  const PetscInt   *ib, *ii;
+  PetscInt          rstart, rend, nb, ni, nm = red->nmodes, nb_loc, bstart = 0, nx = 0, N;
+  const PetscInt   *ib;
   PetscScalar      *t;
   const PetscScalar *psi, *phi;
   PetscInt          ldt, ldpsi, ldphi;
+  PetscErrorCode    ierr;
 
   PetscFunctionBeginUser;
   PetscCall(MatGetOwnershipRange(red->K, &rstart, &rend));
+  PetscCall(MatGetSize(red->K, &N, NULL));
   PetscCheck(is_b, comm, PETSC_ERR_USER_INPUT, "-cms_method cb needs boundary DOF: give -interface group,...");
   PetscCall(ISGetSize(is_b, &nb));
   PetscCheck(nb > 0, comm, PETSC_ERR_USER_INPUT, "-cms_method cb needs boundary DOF: the -interface groups give none");
-  PetscCall(ISComplement(is_b, rstart, rend, &is_i));
-  PetscCall(ISGetSize(is_i, &ni));
-  PetscCall(ISGetLocalSize(is_i, &ni_loc));
+  ni = N - nb;
   PetscCheck(ni > 0, comm, PETSC_ERR_USER_INPUT, "-cms_method cb: every free DOF is a boundary DOF, there is no interior");
   PetscCheck(nm <= ni, comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " exceeds the %" PetscInt_FMT " interior DOF", nm, ni);
-  PetscCall(CmsMatSplitInterior(red->K, is_i, is_b, &Kii, &B)); /* B = K_ib, dense */
-  PetscCall(CmsMatSplitInterior(red->M, is_i, is_b, &Mii, NULL));
+  /* the interior problem on K and M in place (submat.c): K_d = [K_ii 0; 0 I], M_d = [M_ii 0; 0 0];
+     B = K(:, b) with zero boundary rows, taken first; K and M are restored after the eigensolve */
+  PetscCall(CmsMatDecouple(red->K, is_b, 1.0, &B, &dk));
+  PetscCall(CmsMatDecouple(red->M, is_b, 0.0, NULL, &dm));
   if (red->fmax > 0) {
-    PetscCall(CmsReductionModesBelowFmax(red, Kii, Mii, 0, &nm));
+    PetscCall(CmsReductionModesBelowFmax(red, red->K, red->M, 0, &nm));
     PetscCheck(nm <= ni, comm, PETSC_ERR_USER_INPUT, "-cms_fmax: %" PetscInt_FMT " fixed-boundary modes exceed the %" PetscInt_FMT " interior DOF", nm, ni);
   }
 
-  PetscCall(CmsFactorCreate(Kii, "factor_", red->nlag, timer, &f));
+  PetscCall(CmsFactorCreate(red->K, "factor_", red->nlag, timer, &f));
   PetscCall(CmsProgress(comm, "factorization of K_ii (%" PetscInt_FMT " DOF): %.2f s", ni, f.times.total));
 
   /* constraint modes: K_ii Psi = -K_ib, in blocks of right-hand sides; the eigensolver's start
      block X0 rides along (K_ii^{-1} M_ii X0 in the same passes over the factor, one block solve
-     fewer): Y = [Psi, K_ii^{-1} M_ii X0] */
+     fewer): Y = [Psi, K_ii^{-1} M_ii X0], zero in the boundary rows */
   PetscCall(CmsStagePush(timer, CMS_STAGE_CONSTRAINT));
   PetscCall(PetscMemzero(&eig, sizeof(eig)));
-  PetscCall(CmsEigenBlockStart(&f, Mii, nm, "fixed_", &X0));
+  PetscCall(CmsEigenBlockStart(&f, red->M, nm, "fixed_", &X0));
   if (X0) PetscCall(MatGetSize(X0, NULL, &nx));
   {
     Mat Bs;
-    PetscCall(MatCreateDense(comm, ni_loc, PETSC_DECIDE, ni, nb + nx, NULL, &Y));
-    PetscCall(MatCreateDense(comm, ni_loc, PETSC_DECIDE, ni, nb + nx, NULL, &Bx));
+    PetscCall(MatCreateDense(comm, rend - rstart, PETSC_DECIDE, N, nb + nx, NULL, &Y));
+    PetscCall(MatCreateDense(comm, rend - rstart, PETSC_DECIDE, N, nb + nx, NULL, &Bx));
     PetscCall(MatDenseGetSubMatrix(Bx, PETSC_DECIDE, PETSC_DECIDE, 0, nb, &Bs));
     PetscCall(MatCopy(B, Bs, SAME_NONZERO_PATTERN));
     PetscCall(MatScale(Bs, -1.0));
     PetscCall(MatDenseRestoreSubMatrix(Bx, &Bs));
     if (X0) {
       PetscCall(MatDenseGetSubMatrix(Bx, PETSC_DECIDE, PETSC_DECIDE, nb, nb + nx, &Bs));
-      PetscCall(CmsMatMatMult(Mii, X0, MAT_REUSE_MATRIX, &Bs));
+      PetscCall(CmsMatMatMult(red->M, X0, MAT_REUSE_MATRIX, &Bs));
       PetscCall(MatDenseRestoreSubMatrix(Bx, &Bs));
     }
     PetscCall(MatDestroy(&B));
@@ -64,66 +66,58 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
 
   /* fixed-boundary normal modes on the same factor */
   PetscCall(CmsStagePush(timer, CMS_STAGE_EIGEN));
+  ierr = 0;
   if (nm > 0) {
-    PetscErrorCode ierr;
-    Mat            SX0 = NULL; /* a view of Y; the solver takes a copy */
+    Mat SX0 = NULL; /* a view of Y; the solver takes a copy */
     if (X0) PetscCall(MatDenseGetSubMatrix(Y, PETSC_DECIDE, PETSC_DECIDE, nb, nb + nx, &SX0));
     eig.start        = X0;
     eig.start_solved = SX0;
-    ierr             = CmsEigenSolve(&f, Mii, 0.0, nm, 0, NULL, "fixed_", &eig);
+    ierr             = CmsEigenSolve(&f, red->M, 0.0, nm, 0, NULL, "fixed_", &eig);
     if (X0) PetscCall(MatDenseRestoreSubMatrix(Y, &SX0));
     PetscCall(MatDestroy(&X0));
-    if (ierr) { /* release everything before reporting */
-      PetscCall(MatDestroy(&Y));
-      PetscCall(CmsFactorDestroy(&f));
-      PetscCall(MatDestroy(&Kii));
-      PetscCall(MatDestroy(&Mii));
-      PetscCall(ISDestroy(&is_i));
-      PetscCall(CmsStagePop(timer));
-    }
-    PetscCall(ierr);
+  }
+  PetscCall(CmsFactorDestroy(&f));
+  PetscCall(CmsMatRecouple(&dk));
+  PetscCall(CmsMatRecouple(&dm));
+  if (ierr) { /* K and M restored, everything released before reporting */
+    PetscCall(MatDestroy(&Y));
+    PetscCall(CmsStagePop(timer));
+  }
+  PetscCall(ierr);
+  if (nm > 0) {
     PetscCall(CmsReductionCheckFmax(red, &eig));
-    if (red->sign_w) PetscCall(VecGetSubVector(red->sign_w, is_i, &wi));
-    PetscCall(CmsBasisFixSigns(eig.V, wi, NULL));
-    if (wi) PetscCall(VecRestoreSubVector(red->sign_w, is_i, &wi));
+    PetscCall(CmsBasisFixSigns(eig.V, red->sign_w, NULL)); /* V's boundary rows are zero */
   }
   PetscCall(CmsStagePop(timer));
 
-  /* T = [I 0; Psi Phi_in] in the equation numbering, boundary columns first */
+  /* T = [I 0; Psi Phi_in] in the equation numbering, boundary columns first: Y's and V's
+     columns, which have the row layout of K, and in the boundary rows exactly I and 0 */
   PetscCall(CmsReductionRecordRaw(red, nb, nb + nm, nb, nm > 0 ? &eig : NULL, &f));
   PetscCall(MatDestroy(&red->T));
   PetscCall(MatCreateDense(comm, rend - rstart, PETSC_DECIDE, PETSC_DETERMINE, nb + nm, NULL, &red->T));
   PetscCall(PetscObjectSetName((PetscObject)red->T, "cms_basis"));
   PetscCall(ISGetLocalSize(is_b, &nb_loc));
   PetscCall(CmsExclusiveScan(comm, nb_loc, &bstart));
-  PetscCall(ISGetIndices(is_b, &ib));
-  PetscCall(ISGetIndices(is_i, &ii));
   PetscCall(MatDenseGetLDA(red->T, &ldt));
   PetscCall(MatDenseGetArrayWrite(red->T, &t));
-  PetscCall(PetscArrayzero(t, ldt * (nb + nm)));
-  for (PetscInt k = 0; k < nb_loc; k++) t[(ib[k] - rstart) + (bstart + k) * ldt] = 1.0;
   PetscCall(MatDenseGetLDA(Y, &ldpsi)); /* Psi: the first nb columns of Y */
   PetscCall(MatDenseGetArrayRead(Y, &psi));
-  for (PetscInt j = 0; j < nb; j++)
-    for (PetscInt k = 0; k < ni_loc; k++) t[(ii[k] - rstart) + j * ldt] = psi[k + j * ldpsi];
+  for (PetscInt j = 0; j < nb; j++) PetscCall(PetscArraycpy(t + j * ldt, psi + j * ldpsi, rend - rstart));
   PetscCall(MatDenseRestoreArrayRead(Y, &psi));
   if (nm > 0) {
     PetscCall(MatDenseGetLDA(eig.V, &ldphi));
     PetscCall(MatDenseGetArrayRead(eig.V, &phi));
-    for (PetscInt j = 0; j < nm; j++)
-      for (PetscInt k = 0; k < ni_loc; k++) t[(ii[k] - rstart) + (nb + j) * ldt] = phi[k + j * ldphi];
+    for (PetscInt j = 0; j < nm; j++) PetscCall(PetscArraycpy(t + (nb + j) * ldt, phi + j * ldphi, rend - rstart));
     PetscCall(MatDenseRestoreArrayRead(eig.V, &phi));
   }
-  PetscCall(MatDenseRestoreArrayWrite(red->T, &t));
+  PetscCall(ISGetIndices(is_b, &ib));
+  for (PetscInt k = 0; k < nb_loc; k++)
+    for (PetscInt j = 0; j < nb + nm; j++) t[(ib[k] - rstart) + j * ldt] = (j == bstart + k) ? 1.0 : 0.0;
   PetscCall(ISRestoreIndices(is_b, &ib));
-  PetscCall(ISRestoreIndices(is_i, &ii));
+  PetscCall(MatDenseRestoreArrayWrite(red->T, &t));
 
   PetscCall(CmsEigenResultDestroy(&eig));
   PetscCall(MatDestroy(&Y));
-  PetscCall(CmsFactorDestroy(&f));
-  PetscCall(MatDestroy(&Kii));
-  PetscCall(MatDestroy(&Mii));
-  PetscCall(ISDestroy(&is_i));
   PetscFunctionReturn(0);
 }
 

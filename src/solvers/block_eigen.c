@@ -152,11 +152,13 @@ static PetscErrorCode SVQB(Mat W, Mat MW, Mat Z, PetscReal drop, PetscReal ref, 
   PetscFunctionReturn(0);
 }
 
-/* The start block: every column of X partition-independent pseudo-random values. */
-static PetscErrorCode StartFill(Mat X)
+/* The start block: every column of X partition-independent pseudo-random values, zero in the
+   rows B has decoupled (CmsMatDecouple: B's null space there, which S never reaches). */
+static PetscErrorCode StartFill(Mat X, Mat B)
 {
   PetscScalar *x;
   PetscInt     n, b, ld, rstart;
+  IS           dec;
 
   PetscFunctionBeginUser;
   PetscCall(MatGetLocalSize(X, &n, NULL));
@@ -166,6 +168,16 @@ static PetscErrorCode StartFill(Mat X)
   PetscCall(MatDenseGetArrayWrite(X, &x));
   for (PetscInt j = 0; j < b; j++)
     for (PetscInt i = 0; i < n; i++) x[i + j * ld] = StartValue(rstart + i, j);
+  PetscCall(CmsMatGetDecoupledRows(B, &dec));
+  if (dec) {
+    const PetscInt *rows;
+    PetscInt        nd;
+    PetscCall(ISGetLocalSize(dec, &nd));
+    PetscCall(ISGetIndices(dec, &rows));
+    for (PetscInt j = 0; j < b; j++)
+      for (PetscInt k = 0; k < nd; k++) x[rows[k] - rstart + j * ld] = 0.0;
+    PetscCall(ISRestoreIndices(dec, &rows));
+  }
   PetscCall(MatDenseRestoreArrayWrite(X, &x));
   PetscCall(MatAssemblyBegin(X, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(X, MAT_FINAL_ASSEMBLY));
@@ -278,29 +290,46 @@ static PetscErrorCode RitzFinish(CmsFactor *f, PetscReal sigma, Mat X, Mat MX, c
   PetscFunctionReturn(0);
 }
 
+/* The dimension of the problem: B's rows less those it has decoupled. */
+static PetscErrorCode ProblemSize(Mat B, PetscInt *N)
+{
+  IS dec;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetSize(B, N, NULL));
+  PetscCall(CmsMatGetDecoupledRows(B, &dec));
+  if (dec) {
+    PetscInt nd;
+    PetscCall(ISGetSize(dec, &nd));
+    *N -= nd;
+  }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CmsEigenBlockStart(CmsFactor *f, Mat B, PetscInt nev, const char prefix[], Mat *X)
 {
   PetscBool block;
-  PetscInt  n, N;
+  PetscInt  n, N, nr;
   BlockOpts o;
 
   PetscFunctionBeginUser;
   *X = NULL;
   PetscCall(CmsEigenSolverIsBlock(prefix, &block));
   PetscCall(MatGetSize(B, &N, NULL));
-  if (!block || f->nlag || nev <= 0 || nev > N) PetscFunctionReturn(0); /* nev > N: CmsEigenSolveBlock reports it */
-  PetscCall(GetOptions(prefix, nev, N, &o));
+  PetscCall(ProblemSize(B, &nr));
+  if (!block || f->nlag || nev <= 0 || nev > nr) PetscFunctionReturn(0); /* nev > nr: CmsEigenSolveBlock reports it */
+  PetscCall(GetOptions(prefix, nev, nr, &o));
   if (!o.start_shared) PetscFunctionReturn(0);
   PetscCall(MatGetLocalSize(B, &n, NULL));
   PetscCall(MatCreateDense(PetscObjectComm((PetscObject)B), n, PETSC_DECIDE, N, o.b, NULL, X));
-  PetscCall(StartFill(*X));
+  PetscCall(StartFill(*X, B));
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt nev, Mat D, const char prefix[], CmsEigenResult *res)
 {
   MPI_Comm   comm = PetscObjectComm((PetscObject)B);
-  PetscInt   n, N, ndefl = 0, nv, bs, be, nconv = 0, it = 0, nsolve = 0, nritz = 0;
+  PetscInt   n, N, nr, ndefl = 0, nv, bs, be, nconv = 0, it = 0, nsolve = 0, nritz = 0;
   PetscReal *H, *Hs, *theta, *rest, *C, *R, *Y;
   Mat        V, MV, W, MW, MD = NULL, SW = NULL;
   BlockOpts  o;
@@ -323,9 +352,10 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
   }
   PetscCall(MatGetSize(B, &N, NULL));
   PetscCall(MatGetLocalSize(B, &n, NULL));
+  PetscCall(ProblemSize(B, &nr));
   if (D) PetscCall(MatGetSize(D, NULL, &ndefl));
-  PetscCheck(nev > 0 && nev <= N - ndefl, comm, PETSC_ERR_USER_INPUT, "%" PetscInt_FMT " modes requested from a problem with %" PetscInt_FMT " DOF", nev, N - ndefl);
-  PetscCall(GetOptions(prefix, nev, N - ndefl, &o));
+  PetscCheck(nev > 0 && nev <= nr - ndefl, comm, PETSC_ERR_USER_INPUT, "%" PetscInt_FMT " modes requested from a problem with %" PetscInt_FMT " DOF", nev, nr - ndefl);
+  PetscCall(GetOptions(prefix, nev, nr - ndefl, &o));
 
   PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, o.ncv, NULL, &V));
   PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, o.ncv, NULL, &MV));
@@ -346,7 +376,7 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
   {
     PetscInt k;
     if (start.X) PetscCall(MatCopy(start.X, W, SAME_NONZERO_PATTERN));
-    else PetscCall(StartFill(W));
+    else PetscCall(StartFill(W, B));
     if (f->nlag) { /* RBE3 multipliers (massless, constrained): start in the range of S, W <- S W */
       Mat MW0;
       PetscCall(CmsMatMatMult(B, W, MAT_INITIAL_MATRIX, &MW0));

@@ -303,6 +303,7 @@ PetscErrorCode CmsSturmCount(Mat A, Mat B, PetscReal lambda, PetscInt *count)
   PetscCall(MatDuplicate(A, MAT_COPY_VALUES, &C));
   PetscCall(MatAXPY(C, -lambda, B, SAME_NONZERO_PATTERN));
   PetscCall(CmsMatCopyOrderingAnchors(A, C));
+  PetscCall(CmsMatCopyDecoupledRows(A, C)); /* K_d - lambda M_d: the boundary pivots are 1 */
   PetscCall(MatSetOption(C, MAT_SYMMETRIC, PETSC_TRUE));
   PetscCall(MatSetOption(C, MAT_SPD, PETSC_FALSE));
   PetscCall(MumpsInertiaDefaults("sturm_"));

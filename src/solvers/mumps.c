@@ -168,8 +168,10 @@ static PetscErrorCode GatherOnRoot(CmsMumps mu, PetscInt n, const MUMPS_INT mine
 }
 
 /* The local rows' upper triangle (global column >= global row) as 1-based triplets; with
-   blocks, also the runs of consecutive rows with identical patterns (*nblk sizes in *bsize). */
-static PetscErrorCode UpperTriplets(CmsMumps mu, Mat A, PetscBool blocks, PetscInt *nblk, MUMPS_INT **bsize)
+   blocks, also the runs of consecutive rows with identical patterns (*nblk sizes in *bsize).
+   Decoupled rows (dl, dg >= 0 for a local row, a ghost column; CmsMatDecouple) keep only their
+   diagonal, each its own block: their couplings are zeros of the pattern. */
+static PetscErrorCode UpperTriplets(CmsMumps mu, Mat A, const PetscInt dl[], const PetscInt dg[], PetscBool blocks, PetscInt *nblk, MUMPS_INT **bsize)
 {
   Mat                Ad, Ao = NULL, B = NULL;
   const PetscInt    *garray = NULL, *ia, *ja, *ib = NULL, *jb = NULL;
@@ -198,12 +200,14 @@ static PetscErrorCode UpperTriplets(CmsMumps mu, Mat A, PetscBool blocks, PetscI
   }
   *nblk = 0;
   if (blocks) PetscCall(PetscMalloc1(n, bsize));
+#define CMS_DROP_D(i, q) (dl && ja[q] != (i) && (dl[i] >= 0 || dl[ja[q]] >= 0))
+#define CMS_DROP_O(i, q) (dl && (dl[i] >= 0 || dg[jb[q]] >= 0))
   for (PetscInt i = 0; i < n; i++) {
-    for (PetscInt q = ia[i]; q < ia[i + 1]; q++) nnz += (cstart + ja[q] >= mu->rstart + i);
+    for (PetscInt q = ia[i]; q < ia[i + 1]; q++) nnz += (cstart + ja[q] >= mu->rstart + i && !CMS_DROP_D(i, q));
     if (Ao)
-      for (PetscInt q = ib[i]; q < ib[i + 1]; q++) nnz += (garray[jb[q]] >= mu->rstart + i);
+      for (PetscInt q = ib[i]; q < ib[i + 1]; q++) nnz += (garray[jb[q]] >= mu->rstart + i && !CMS_DROP_O(i, q));
     if (blocks) {
-      PetscBool same = (PetscBool)(i > 0 && ia[i + 1] - ia[i] == ia[i] - ia[i - 1]);
+      PetscBool same = (PetscBool)(i > 0 && ia[i + 1] - ia[i] == ia[i] - ia[i - 1] && !(dl && (dl[i] >= 0 || dl[i - 1] >= 0)));
       if (same) PetscCall(PetscArraycmp(ja + ia[i], ja + ia[i - 1], ia[i + 1] - ia[i], &same));
       if (same && Ao) {
         same = (PetscBool)(ib[i + 1] - ib[i] == ib[i] - ib[i - 1]);
@@ -219,14 +223,14 @@ static PetscErrorCode UpperTriplets(CmsMumps mu, Mat A, PetscBool blocks, PetscI
     PetscInt row = mu->rstart + i;
 
     for (PetscInt q = ia[i]; q < ia[i + 1]; q++) {
-      if (cstart + ja[q] < row) continue;
+      if (cstart + ja[q] < row || CMS_DROP_D(i, q)) continue;
       mu->irn[nnz] = (MUMPS_INT)(row + 1);
       mu->jcn[nnz] = (MUMPS_INT)(cstart + ja[q] + 1);
       mu->a[nnz++] = va[q];
     }
     if (Ao)
       for (PetscInt q = ib[i]; q < ib[i + 1]; q++) {
-        if (garray[jb[q]] < row) continue;
+        if (garray[jb[q]] < row || CMS_DROP_O(i, q)) continue;
         mu->irn[nnz] = (MUMPS_INT)(row + 1);
         mu->jcn[nnz] = (MUMPS_INT)(garray[jb[q]] + 1);
         mu->a[nnz++] = vb[q];
@@ -238,6 +242,8 @@ static PetscErrorCode UpperTriplets(CmsMumps mu, Mat A, PetscBool blocks, PetscI
     PetscCall(MatSeqAIJRestoreArrayRead(Ao, &vb));
     PetscCall(MatRestoreRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &n, &ib, &jb, &done));
   }
+#undef CMS_DROP_D
+#undef CMS_DROP_O
   PetscCall(MatDestroy(&B));
   mu->id.nnz_loc = (MUMPS_INT8)nnz;
   mu->id.irn_loc = mu->irn;
@@ -323,7 +329,7 @@ static PetscErrorCode MetisPermutation(CmsMumps mu, const char prefix[])
    local runs of bsize rows, as NodeBlocks numbers them), or single rows without bsize. Each rank
    sends rank 0 its blocks' anchors and the block graph of its blocks' first rows, a ninth of the
    pattern for nodes of 3 DOFs. */
-static PetscErrorCode VertexOrdering(CmsMumps mu, Mat A, const char prefix[], PetscInt nblk, const MUMPS_INT bsize[])
+static PetscErrorCode VertexOrdering(CmsMumps mu, Mat A, const PetscInt dl[], const PetscInt dg[], const char prefix[], PetscInt nblk, const MUMPS_INT bsize[])
 {
   const PetscInt *anc, *garray = NULL, *ia, *ja, *ib = NULL, *jb = NULL;
   char            opt[128], opt7[128];
@@ -392,10 +398,10 @@ static PetscErrorCode VertexOrdering(CmsMumps mu, Mat A, const char prefix[], Pe
   for (PetscInt b = 0; b < nb; b++)
     for (PetscInt t = 0; t < 2; t++) {
       PetscInt a = anc[2 * lfirst[b] + t], loc = -1;
-      if (a >= mu->rstart && a < mu->rstart + mu->nloc) loc = gblk[a - mu->rstart];
+      if (a >= mu->rstart && a < mu->rstart + mu->nloc) loc = (dl && dl[a - mu->rstart] >= 0) ? -1 : gblk[a - mu->rstart];
       else if (a >= 0 && Ao) {
         PetscCall(PetscFindInt(a, nghost, garray, &loc));
-        loc = loc >= 0 ? gh[loc] : -1;
+        loc = (loc >= 0 && !(dg && dg[loc] >= 0)) ? gh[loc] : -1;
       }
       bend[2 * b + t] = (MUMPS_INT)loc;
     }
@@ -408,9 +414,10 @@ static PetscErrorCode VertexOrdering(CmsMumps mu, Mat A, const char prefix[], Pe
       for (PetscInt part = 0; part < (Ao ? 2 : 1); part++) {
         const PetscInt *pi = part ? ib : ia, *pj = part ? jb : ja;
         PetscInt        last = -1;
+        if (dl && dl[i] >= 0) continue; /* a decoupled block: isolated */
         for (PetscInt q = pi[i]; q < pi[i + 1]; q++) {
           PetscInt h = part ? gh[pj[q]] : gblk[pj[q]];
-          if (h <= g || h == last) continue;
+          if (h <= g || h == last || (dl && (part ? dg : dl)[pj[q]] >= 0)) continue;
           last = h;
           if (pass) {
             ei[ne] = (MUMPS_INT)g;
@@ -499,14 +506,17 @@ PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMump
   mu->id.n = (MUMPS_INT)mu->N;
   PetscCheck((PetscInt)mu->id.n == mu->N, mu->comm, PETSC_ERR_SUP, "MUMPS' 32-bit indices cannot hold %" PetscInt_FMT " equations", mu->N);
   {
-    PetscInt   nblk = 0;
+    PetscInt   nblk = 0, *dl, *dg;
     MUMPS_INT *bsize = NULL;
 
-    PetscCall(UpperTriplets(mu, A, (PetscBool)(mu->id.ICNTL(15) == 1), &nblk, &bsize));
+    PetscCall(CmsMatDecoupledMasks(A, &dl, &dg));
+    PetscCall(UpperTriplets(mu, A, dl, dg, (PetscBool)(mu->id.ICNTL(15) == 1), &nblk, &bsize));
     if (mu->id.ICNTL(7) == 1) PetscCall(MetisPermutation(mu, prefix));
     if (mu->id.ICNTL(15) == 1) PetscCall(NodeBlocks(mu, nblk, bsize));
-    PetscCall(VertexOrdering(mu, A, prefix, nblk, mu->id.ICNTL(15) == 1 ? bsize : NULL));
+    PetscCall(VertexOrdering(mu, A, dl, dg, prefix, nblk, mu->id.ICNTL(15) == 1 ? bsize : NULL));
     PetscCall(PetscFree(bsize));
+    PetscCall(PetscFree(dl));
+    PetscCall(PetscFree(dg));
   }
 
   PetscCall(PetscLogEventBegin(CMS_EVENT_MUMPS_ANALYSIS, A, 0, 0, 0));

@@ -1,165 +1,225 @@
-/* The interior block A_ii and the interior-boundary columns A_ib of an AIJ matrix, in one pass
-   over its local rows. MatCreateSubMatrix is general (any row and column sets, gathers the column
-   set on every rank) and takes about 60 ms per call on the benchmark part on 2 ranks, and on one
-   rank it sorts every row again (0.12 s for K and M); here the rows and columns of A_ii are the
-   same set, so one new numbering, sent to the ghost columns by one PetscSF broadcast, builds both
-   CSR blocks directly (MatCreateMPIAIJWithSplitArrays, MatCreateSeqAIJWithArrays). */
+/* Craig-Bampton's interior problem on K and M themselves: the boundary rows and columns of an AIJ
+   matrix are set to zero in place (and the diagonal of a boundary row to a given value), so that
+     K_d = [K_ii 0; 0 I],  M_d = [M_ii 0; 0 0]
+   in the equation numbering. K_d's factor is K_ii's (its boundary pivots are 1), K_d^{-1} M_d is
+   K_ii^{-1} M_ii on the interior and zero on the boundary, and every block of vectors keeps the
+   row layout of K. The earlier way, copies of K_ii and M_ii (one pass, MatCreateMPIAIJWithSplitArrays),
+   touched about 150 MB per rank of fresh memory on the benchmark part on 2 ranks, and fresh
+   memory is the dearest kind on these machines (README "Performance"). The values set aside
+   are put back by CmsMatRecouple; the pattern never changes.
+
+   The matrix carries the decoupled rows (composed, like the ordering anchors of vertex_order.c):
+   flexcms' MUMPS interface leaves their zero couplings out of the triplets and the orderings,
+   so that MUMPS analyses exactly K_ii's graph plus isolated boundary pivots, and the block
+   eigensolver starts with zero boundary rows (they are M_d's null space). */
 #include "flexcms.h"
 #include <petscsf.h>
+#include <petsc/private/matimpl.h> /* the SPD flag restored to "unknown" */
 
-/* The ordering anchors of A (vertex_order.c) on the interior rows ii[0..ni) in A_ii's numbering:
-   an anchor row is a local row (newcol, m rows from rstart) or, as it couples with the row it
-   anchors, a ghost column (ghostcol over garray); one outside the interior becomes -1. *sub:
-   2 ni values, or NULL if A has no anchors. */
-static PetscErrorCode SubAnchors(Mat A, PetscInt ni, const PetscInt ii[], PetscInt rstart, PetscInt m, const PetscInt newcol[], PetscInt nghost, const PetscInt garray[], const PetscInt ghostcol[], PetscInt **sub)
+#define CMS_DECOUPLED_KEY "CmsDecoupledRows"
+
+struct _n_CmsDecoupled {
+  Mat          A;
+  PetscInt     nd, no; /* entries set aside in the diagonal and off-diagonal blocks */
+  PetscInt    *pd, *po;
+  PetscScalar *vd, *vo;
+  PetscBool    spd_known, spd;
+};
+
+/* The boundary index (position in the global order of is_b) of every local row (*bl, m values)
+   and of every ghost column of the off-diagonal block (*bg, one PetscSF broadcast), or -1.
+   Collective. */
+static PetscErrorCode BoundaryIndex(Mat A, IS is_b, PetscInt **bl, PetscInt **bg, PetscInt *nghost)
 {
-  const PetscInt *anc;
+  MPI_Comm        comm = PetscObjectComm((PetscObject)A);
+  const PetscInt *bb, *garray = NULL;
+  PetscInt        m, rstart, nb, bstart = 0;
+  PetscBool       ismpi;
+  Mat             Ad, Ao = NULL;
 
   PetscFunctionBeginUser;
-  *sub = NULL;
-  PetscCall(CmsMatGetOrderingAnchors(A, &anc));
-  if (!anc) PetscFunctionReturn(0);
-  PetscCall(PetscMalloc1(2 * ni + 1, sub));
-  for (PetscInt k = 0; k < ni; k++)
-    for (PetscInt t = 0; t < 2; t++) {
-      PetscInt a = anc[2 * (ii[k] - rstart) + t], c = -1, loc = -1;
-      if (a >= rstart && a < rstart + m) c = newcol[a - rstart];
-      else if (a >= 0 && nghost) {
-        PetscCall(PetscFindInt(a, nghost, garray, &loc));
-        if (loc >= 0) c = ghostcol[loc];
-      }
-      (*sub)[2 * k + t] = c >= 0 ? c : -1;
-    }
+  PetscCall(PetscObjectTypeCompare((PetscObject)A, MATMPIAIJ, &ismpi));
+  PetscCall(MatGetOwnershipRange(A, &rstart, NULL));
+  PetscCall(MatGetLocalSize(A, &m, NULL));
+  PetscCall(ISGetLocalSize(is_b, &nb));
+  PetscCall(CmsExclusiveScan(comm, nb, &bstart));
+  *nghost = 0;
+  if (ismpi) {
+    PetscCall(MatMPIAIJGetSeqAIJ(A, &Ad, &Ao, &garray));
+    PetscCall(MatGetSize(Ao, NULL, nghost));
+  }
+  PetscCall(PetscMalloc1(m + 1, bl));
+  PetscCall(PetscMalloc1(*nghost + 1, bg));
+  for (PetscInt i = 0; i < m; i++) (*bl)[i] = -1;
+  PetscCall(ISGetIndices(is_b, &bb));
+  for (PetscInt k = 0; k < nb; k++) {
+    PetscCheck(bb[k] >= rstart && bb[k] < rstart + m, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "boundary row %" PetscInt_FMT " is not a local row [%" PetscInt_FMT ", %" PetscInt_FMT ")", bb[k], rstart, rstart + m);
+    (*bl)[bb[k] - rstart] = bstart + k;
+  }
+  PetscCall(ISRestoreIndices(is_b, &bb));
+  if (Ao) {
+    PetscLayout cmap;
+    PetscSF     sf;
+    PetscCall(MatGetLayouts(A, NULL, &cmap));
+    PetscCall(PetscSFCreate(comm, &sf));
+    PetscCall(PetscSFSetGraphLayout(sf, cmap, *nghost, NULL, PETSC_COPY_VALUES, garray));
+    PetscCall(PetscSFBcastBegin(sf, MPIU_INT, *bl, *bg, MPI_REPLACE));
+    PetscCall(PetscSFBcastEnd(sf, MPIU_INT, *bl, *bg, MPI_REPLACE));
+    PetscCall(PetscSFDestroy(&sf));
+  }
   PetscFunctionReturn(0);
 }
 
-/* is_i, is_b: complementary sets of this rank's rows (global indices, sorted). *Aii: the AIJ
-   block (rows and columns is_i, numbered in order), with A's ordering anchors if it has any;
-   *Bib (optional): the dense block A(is_i, is_b), boundary columns in the global order of is_b. */
-PetscErrorCode CmsMatSplitInterior(Mat A, IS is_i, IS is_b, Mat *Aii, Mat *Bib)
+PetscErrorCode CmsMatGetDecoupledRows(Mat A, IS *rows)
 {
-  MPI_Comm           comm = PetscObjectComm((PetscObject)A);
-  Mat                Ad, Ao;
-  const PetscInt    *garray, *ia, *ja, *ib = NULL, *jb = NULL, *ii, *bb;
-  const PetscScalar *va, *vb = NULL;
-  PetscInt           m, rstart, ni, nb, nb_glob, istart = 0, bstart = 0, nghost, nd = 0, no = 0;
-  PetscInt          *newcol, *ghostcol; /* per local row / ghost column: >= 0 interior (new global index), < 0: -(boundary column + 1) */
-  PetscBool          ismpi, isseq, done;
-  PetscSF            sf;
-  PetscLayout        cmap;
-  PetscInt          *di, *dj, *oi, *oj, *sub;
-  PetscScalar       *da, *oa;
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectQuery((PetscObject)A, CMS_DECOUPLED_KEY, (PetscObject *)rows));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsMatCopyDecoupledRows(Mat A, Mat B)
+{
+  IS rows;
+
+  PetscFunctionBeginUser;
+  PetscCall(CmsMatGetDecoupledRows(A, &rows));
+  PetscCall(PetscObjectCompose((PetscObject)B, CMS_DECOUPLED_KEY, (PetscObject)rows));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsMatDecoupledMasks(Mat A, PetscInt **local, PetscInt **ghost)
+{
+  IS       rows;
+  PetscInt nghost;
+
+  PetscFunctionBeginUser;
+  *local = *ghost = NULL;
+  PetscCall(CmsMatGetDecoupledRows(A, &rows));
+  if (rows) PetscCall(BoundaryIndex(A, rows, local, ghost, &nghost));
+  PetscFunctionReturn(0);
+}
+
+/* One block's entries in boundary rows or columns: set aside (positions and values), the
+   dense columns A(interior rows, is_b) copied into b (NULL: not wanted), and replaced by zero,
+   or by diag on the diagonal of a boundary row (*ndiag counts those diagonals). */
+static void DecoupleBlock(PetscInt m, const PetscInt ia[], const PetscInt ja[], PetscScalar va[], const PetscInt rowb[], const PetscInt colb[], PetscBool isdiag, PetscScalar diag, PetscScalar b[], PetscInt ldb, PetscInt *n, PetscInt pos[], PetscScalar val[], PetscInt *ndiag)
+{
+  PetscInt cnt = 0;
+
+  for (PetscInt i = 0; i < m; i++)
+    for (PetscInt q = ia[i]; q < ia[i + 1]; q++) {
+      const PetscInt cb = colb[ja[q]];
+      if (rowb[i] < 0 && cb < 0) continue;
+      if (pos) {
+        pos[cnt] = q;
+        val[cnt] = va[q];
+        if (rowb[i] < 0 && b) b[i + cb * ldb] = va[q];
+        if (isdiag && ja[q] == i) {
+          va[q] = diag;
+          (*ndiag)++;
+        } else va[q] = 0.0;
+      }
+      cnt++;
+    }
+  *n = cnt;
+}
+
+PetscErrorCode CmsMatDecouple(Mat A, IS is_b, PetscScalar diag, Mat *Bib, CmsDecoupled *out)
+{
+  MPI_Comm         comm = PetscObjectComm((PetscObject)A);
+  CmsDecoupled     d;
+  Mat              Ad, Ao = NULL;
+  const PetscInt  *garray, *ia, *ja, *ib = NULL, *jb = NULL;
+  PetscScalar     *va, *vb = NULL, *b = NULL;
+  PetscInt        *bl, *bg, nghost, m, nb_loc, nb_glob, ldb = 0, ndiag = 0;
+  PetscBool        ismpi, isseq, done;
 
   PetscFunctionBeginUser;
   PetscCall(PetscObjectTypeCompare((PetscObject)A, MATMPIAIJ, &ismpi));
   PetscCall(PetscObjectTypeCompare((PetscObject)A, MATSEQAIJ, &isseq));
-  PetscCheck(ismpi || isseq, comm, PETSC_ERR_SUP, "CmsMatSplitInterior: an AIJ matrix is expected");
-  PetscCall(MatGetOwnershipRange(A, &rstart, NULL));
+  PetscCheck(ismpi || isseq, comm, PETSC_ERR_SUP, "CmsMatDecouple: an AIJ matrix is expected");
+  PetscCall(BoundaryIndex(A, is_b, &bl, &bg, &nghost));
   PetscCall(MatGetLocalSize(A, &m, NULL));
-  PetscCall(ISGetLocalSize(is_i, &ni));
-  PetscCall(ISGetLocalSize(is_b, &nb));
-  PetscCheck(ni + nb == m, comm, PETSC_ERR_ARG_SIZ, "interior (%" PetscInt_FMT ") and boundary (%" PetscInt_FMT ") rows do not cover the %" PetscInt_FMT " local rows", ni, nb, m);
-  PetscCall(CmsExclusiveScan(comm, ni, &istart));
-  PetscCall(CmsExclusiveScan(comm, nb, &bstart));
+  PetscCall(ISGetLocalSize(is_b, &nb_loc));
   PetscCall(ISGetSize(is_b, &nb_glob));
-  if (ismpi) {
-    PetscCall(MatMPIAIJGetSeqAIJ(A, &Ad, &Ao, &garray));
-    PetscCall(MatGetSize(Ao, NULL, &nghost));
-  } else { /* one rank: the whole matrix is the "diagonal" block, no ghost columns */
-    Ad     = A;
-    Ao     = NULL;
-    garray = NULL;
-    nghost = 0;
+  PetscCall(PetscNew(&d));
+  d->A = A;
+  PetscCall(MatIsSPDKnown(A, &d->spd_known, &d->spd));
+  if (ismpi) PetscCall(MatMPIAIJGetSeqAIJ(A, &Ad, &Ao, &garray));
+  else Ad = A;
+  if (Bib) {
+    PetscCall(MatCreateDense(comm, m, PETSC_DECIDE, PETSC_DETERMINE, nb_glob, NULL, Bib));
+    PetscCall(MatDenseGetLDA(*Bib, &ldb));
+    PetscCall(MatDenseGetArrayWrite(*Bib, &b));
+    PetscCall(PetscArrayzero(b, ldb * nb_glob));
   }
-
-  /* the new column of every local row and of every ghost column */
-  PetscCall(PetscMalloc2(m, &newcol, nghost, &ghostcol));
-  PetscCall(ISGetIndices(is_i, &ii));
-  PetscCall(ISGetIndices(is_b, &bb));
-  for (PetscInt k = 0; k < ni; k++) newcol[ii[k] - rstart] = istart + k;
-  for (PetscInt k = 0; k < nb; k++) newcol[bb[k] - rstart] = -(bstart + k + 1);
-  if (Ao) {
-    PetscCall(MatGetLayouts(A, NULL, &cmap));
-    PetscCall(PetscSFCreate(comm, &sf));
-    PetscCall(PetscSFSetGraphLayout(sf, cmap, nghost, NULL, PETSC_COPY_VALUES, garray));
-    PetscCall(PetscSFBcastBegin(sf, MPIU_INT, newcol, ghostcol, MPI_REPLACE));
-    PetscCall(PetscSFBcastEnd(sf, MPIU_INT, newcol, ghostcol, MPI_REPLACE));
-    PetscCall(PetscSFDestroy(&sf));
-  }
-
   PetscCall(MatGetRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &m, &ia, &ja, &done));
   PetscCheck(done, comm, PETSC_ERR_SUP, "no CSR access to the diagonal block");
-  PetscCall(MatSeqAIJGetArrayRead(Ad, &va));
+  PetscCall(MatSeqAIJGetArray(Ad, &va));
+  DecoupleBlock(m, ia, ja, va, bl, bl, PETSC_TRUE, diag, NULL, 0, &d->nd, NULL, NULL, NULL);
+  PetscCall(PetscMalloc2(d->nd + 1, &d->pd, d->nd + 1, &d->vd));
+  DecoupleBlock(m, ia, ja, va, bl, bl, PETSC_TRUE, diag, b, ldb, &d->nd, d->pd, d->vd, &ndiag);
+  PetscCall(MatSeqAIJRestoreArray(Ad, &va));
+  PetscCall(MatRestoreRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &m, &ia, &ja, &done));
   if (Ao) {
     PetscCall(MatGetRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &m, &ib, &jb, &done));
     PetscCheck(done, comm, PETSC_ERR_SUP, "no CSR access to the off-diagonal block");
-    PetscCall(MatSeqAIJGetArrayRead(Ao, &vb));
-  }
-  for (PetscInt k = 0; k < ni; k++) {
-    PetscInt r = ii[k] - rstart;
-    for (PetscInt q = ia[r]; q < ia[r + 1]; q++) nd += newcol[ja[q]] >= 0;
-    if (Ao)
-      for (PetscInt q = ib[r]; q < ib[r + 1]; q++) no += ghostcol[jb[q]] >= 0;
-  }
-  PetscCall(PetscMalloc1(ni + 1, &di));
-  PetscCall(PetscMalloc1(PetscMax(nd, 1), &dj));
-  PetscCall(PetscMalloc1(PetscMax(nd, 1), &da));
-  PetscCall(PetscMalloc1(ni + 1, &oi));
-  PetscCall(PetscMalloc1(PetscMax(no, 1), &oj));
-  PetscCall(PetscMalloc1(PetscMax(no, 1), &oa));
-  if (Bib) PetscCall(MatCreateDense(comm, ni, PETSC_DECIDE, PETSC_DETERMINE, nb_glob, NULL, Bib));
-  {
-    PetscScalar *b = NULL;
-    PetscInt     ldb = 0;
-
-    if (Bib) {
-      PetscCall(MatDenseGetLDA(*Bib, &ldb));
-      PetscCall(MatDenseGetArrayWrite(*Bib, &b));
-      PetscCall(PetscArrayzero(b, ldb * nb_glob));
-    }
-    di[0] = oi[0] = nd = no = 0;
-    for (PetscInt k = 0; k < ni; k++) {
-      PetscInt r = ii[k] - rstart;
-      /* the diagonal block keeps its order (the new numbering is monotone); the off-diagonal
-         columns, global, stay sorted because garray is */
-      for (PetscInt q = ia[r]; q < ia[r + 1]; q++) {
-        PetscInt c = newcol[ja[q]];
-        if (c >= 0) {
-          dj[nd]   = c - istart;
-          da[nd++] = va[q];
-        } else if (b) b[k + (-c - 1) * ldb] = va[q];
-      }
-      for (PetscInt q = Ao ? ib[r] : 0; q < (Ao ? ib[r + 1] : 0); q++) {
-        PetscInt c = ghostcol[jb[q]];
-        if (c >= 0) {
-          oj[no]   = c;
-          oa[no++] = vb[q];
-        } else if (b) b[k + (-c - 1) * ldb] = vb[q];
-      }
-      di[k + 1] = nd;
-      oi[k + 1] = no;
-    }
-    if (Bib) {
-      PetscCall(MatDenseRestoreArrayWrite(*Bib, &b));
-      PetscCall(MatAssemblyBegin(*Bib, MAT_FINAL_ASSEMBLY));
-      PetscCall(MatAssemblyEnd(*Bib, MAT_FINAL_ASSEMBLY));
-    }
-  }
-  PetscCall(MatSeqAIJRestoreArrayRead(Ad, &va));
-  PetscCall(MatRestoreRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &m, &ia, &ja, &done));
-  if (Ao) {
-    PetscCall(MatSeqAIJRestoreArrayRead(Ao, &vb));
+    PetscCall(MatSeqAIJGetArray(Ao, &vb));
+    DecoupleBlock(m, ib, jb, vb, bl, bg, PETSC_FALSE, 0.0, NULL, 0, &d->no, NULL, NULL, NULL);
+    PetscCall(PetscMalloc2(d->no + 1, &d->po, d->no + 1, &d->vo));
+    DecoupleBlock(m, ib, jb, vb, bl, bg, PETSC_FALSE, 0.0, b, ldb, &d->no, d->po, d->vo, NULL);
+    PetscCall(MatSeqAIJRestoreArray(Ao, &vb));
     PetscCall(MatRestoreRowIJ(Ao, 0, PETSC_FALSE, PETSC_FALSE, &m, &ib, &jb, &done));
   }
-  PetscCall(MatGetLocalSize(A, &m, NULL)); /* MatRestoreRowIJ does not keep it */
-  PetscCall(SubAnchors(A, ni, ii, rstart, m, newcol, nghost, garray, ghostcol, &sub));
-  PetscCall(ISRestoreIndices(is_i, &ii));
-  PetscCall(ISRestoreIndices(is_b, &bb));
-  PetscCall(PetscFree2(newcol, ghostcol));
+  PetscCall(PetscFree(bl));
+  PetscCall(PetscFree(bg));
+  if (Bib) {
+    PetscCall(MatDenseRestoreArrayWrite(*Bib, &b));
+    PetscCall(MatAssemblyBegin(*Bib, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(*Bib, MAT_FINAL_ASSEMBLY));
+  }
+  /* a boundary row without a diagonal entry would be a zero row of K_d */
+  PetscCheck(diag == 0.0 || ndiag == nb_loc, PETSC_COMM_SELF, PETSC_ERR_PLIB, "CmsMatDecouple: %" PetscInt_FMT " of %" PetscInt_FMT " boundary rows have no diagonal entry", nb_loc - ndiag, nb_loc);
+  if (Ao) PetscCall(PetscObjectStateIncrease((PetscObject)A)); /* the blocks' states changed, not A's */
+  PetscCall(PetscObjectCompose((PetscObject)A, CMS_DECOUPLED_KEY, (PetscObject)is_b));
+  *out = d;
+  PetscFunctionReturn(0);
+}
 
-  /* the matrix uses the arrays in place and frees them */
-  PetscCall(CmsMatCreateOnArrays(comm, ni, PETSC_DETERMINE, di, dj, da, oi, oj, oa, Aii));
-  if (sub) PetscCall(CmsMatSetOrderingAnchors(*Aii, sub));
-  PetscCall(PetscFree(sub));
+/* Values back into one block at the positions set aside. */
+static PetscErrorCode RecoupleBlock(Mat B, PetscInt n, const PetscInt pos[], const PetscScalar val[])
+{
+  PetscScalar *v;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatSeqAIJGetArray(B, &v));
+  for (PetscInt k = 0; k < n; k++) v[pos[k]] = val[k];
+  PetscCall(MatSeqAIJRestoreArray(B, &v));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsMatRecouple(CmsDecoupled *dd)
+{
+  CmsDecoupled d = *dd;
+  Mat          A, Ad, Ao = NULL;
+  PetscBool    ismpi;
+
+  PetscFunctionBeginUser;
+  if (!d) PetscFunctionReturn(0);
+  A = d->A;
+  PetscCall(PetscObjectTypeCompare((PetscObject)A, MATMPIAIJ, &ismpi));
+  if (ismpi) PetscCall(MatMPIAIJGetSeqAIJ(A, &Ad, &Ao, NULL));
+  else Ad = A;
+  PetscCall(RecoupleBlock(Ad, d->nd, d->pd, d->vd));
+  if (Ao) PetscCall(RecoupleBlock(Ao, d->no, d->po, d->vo));
+  if (Ao) PetscCall(PetscObjectStateIncrease((PetscObject)A));
+  PetscCall(PetscObjectCompose((PetscObject)A, CMS_DECOUPLED_KEY, NULL));
+  /* the factorization declared K_d SPD; K itself is what it was before (singular if free) */
+  if (d->spd_known) PetscCall(MatSetOption(A, MAT_SPD, d->spd));
+  else A->spd = PETSC_BOOL3_UNKNOWN;
+  PetscCall(PetscFree2(d->pd, d->vd));
+  PetscCall(PetscFree2(d->po, d->vo));
+  PetscCall(PetscFree(d));
+  *dd = NULL;
   PetscFunctionReturn(0);
 }
