@@ -13,31 +13,28 @@
 #include "cms_check.h"
 #include <petsc/private/petscimpl.h> /* PetscObjectStateGet */
 
+/* Row i couples with i + 1, i + 5, i + N/3, i + N/2 (mod N), symmetrically, by values in
+   (-0.5, 0.5) from sines; diagonally dominant, so SPD. */
 static PetscErrorCode RandomSPD(PetscInt N, Mat *A)
 {
-  PetscInt    rs, re;
-  PetscRandom r;
+  PetscInt rs, re;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscRandomCreate(PETSC_COMM_SELF, &r));
-  PetscCall(MatCreateAIJ(PETSC_COMM_WORLD, PETSC_DECIDE, PETSC_DECIDE, N, N, 16, NULL, 16, NULL, A));
-  PetscCall(MatSetOption(*A, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_FALSE));
+  PetscCall(MatCreate(PETSC_COMM_WORLD, A));
+  PetscCall(MatSetSizes(*A, PETSC_DECIDE, PETSC_DECIDE, N, N));
+  PetscCall(MatSetType(*A, MATAIJ));
+  PetscCall(MatSeqAIJSetPreallocation(*A, 16, NULL));
+  PetscCall(MatMPIAIJSetPreallocation(*A, 16, NULL, 16, NULL));
   PetscCall(MatGetOwnershipRange(*A, &rs, &re));
   for (PetscInt i = rs; i < re; i++) {
-    const PetscInt off[] = {1, 5, N / 3, N / 2};
-    for (size_t k = 0; k < sizeof(off) / sizeof(off[0]); k++) {
-      PetscInt    j = (i + off[k]) % N;
-      PetscScalar v;
-      PetscCall(PetscRandomGetValue(r, &v));
-      v -= 0.5;
-      PetscCall(MatSetValue(*A, i, j, v, ADD_VALUES));
-      PetscCall(MatSetValue(*A, j, i, v, ADD_VALUES));
-    }
-    PetscCall(MatSetValue(*A, i, i, 10.0, ADD_VALUES)); /* diagonally dominant: SPD */
+    PetscInt    c[5] = {i, (i + 1) % N, (i + 5) % N, (i + N / 3) % N, (i + N / 2) % N};
+    PetscScalar v[5] = {10.0, 0, 0, 0, 0};
+    for (PetscInt k = 1; k < 5; k++) v[k] = 0.5 * PetscSinReal(1.7 * (PetscReal)i + 3.1 * (PetscReal)k);
+    PetscCall(MatSetValues(*A, 1, &i, 5, c, v, ADD_VALUES));
+    PetscCall(MatSetValues(*A, 4, c + 1, 1, &i, v + 1, ADD_VALUES));
   }
   PetscCall(MatAssemblyBegin(*A, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(*A, MAT_FINAL_ASSEMBLY));
-  PetscCall(PetscRandomDestroy(&r));
   PetscFunctionReturn(0);
 }
 
