@@ -1,5 +1,6 @@
 /* Craig-Bampton (eq. 14): constraint modes Psi = -K_ii^{-1} K_ib and fixed-boundary normal modes
-   of (K_ii, M_ii), both from ONE numeric factorization of K_ii. */
+   of (K_ii, M_ii), both from ONE numeric factorization of K_ii. K_ii and M_ii are K and M with
+   their boundary rows and columns decoupled in place (CmsMatDecouple), not copies. */
 #include "flexcms.h"
 
 static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
