@@ -6,7 +6,8 @@
    - the direct MUMPS interface on K_d solves K_ii x_i = r_i (residual with PETSc's own copy of
      K_ii, MatCreateSubMatrix) and gives x_b = r_b; its triplets leave the zero couplings out: its
      factor has the entries and flops of a matrix built here without them (the same numbering,
-     the same METIS ND ordering), not those of K_d's full pattern;
+     the same METIS ND ordering of the triplets, or the vertex ordering with anchors), and fewer
+     entries than K_d's full pattern gives;
    - after CmsMatRecouple: the matrix equal to a copy taken before, its state advanced, no
      decoupled rows, the SPD flag as before (unknown, or set). */
 #include "flexcms.h"
@@ -133,6 +134,61 @@ static PetscErrorCode CheckDecoupled(Mat A, Mat A0, IS is_b, PetscScalar diag, c
   PetscFunctionReturn(0);
 }
 
+/* The direct interface's factor of the decoupled A against that of K_d built without the zero
+   couplings (F, Filtered) and with them (Z: A's values and pattern, no mark): the same entries,
+   flops and ordering as F's, more entries for Z. With anchors, through the vertex ordering: every
+   row 3k + 1 a "mid-edge node" anchored to rows 3k and 3k + 2 (they couple with it), F's anchors
+   to boundary rows removed (as the interface removes A's). */
+static PetscErrorCode CompareFactors(Mat A, Mat A0, IS is_b, const char prefix[], PetscBool anchors)
+{
+  Mat        F, Z;
+  CmsMumps   mu, mf, mz;
+  PetscInt64 ed, ef, ez;
+  PetscReal  fd, ff, fz;
+  PetscInt   od, of, oz;
+
+  PetscFunctionBeginUser;
+  PetscCall(Filtered(A0, is_b, &F));
+  PetscCall(MatDuplicate(A, MAT_COPY_VALUES, &Z));
+  if (anchors) {
+    PetscInt   rs, re, N, *anc, *fanc;
+    PetscBool *isb;
+    PetscCall(MatGetSize(A, &N, NULL));
+    PetscCall(MatGetOwnershipRange(A, &rs, &re));
+    PetscCall(BoundaryFlags(is_b, N, &isb));
+    PetscCall(PetscMalloc2(2 * (re - rs) + 1, &anc, 2 * (re - rs) + 1, &fanc));
+    for (PetscInt g = rs; g < re; g++) {
+      PetscBool mid = (PetscBool)(g % 3 == 1 && g + 1 < N);
+      anc[2 * (g - rs)]     = mid ? g - 1 : -1;
+      anc[2 * (g - rs) + 1] = mid ? g + 1 : -1;
+      for (PetscInt t = 0; t < 2; t++) {
+        PetscInt a            = anc[2 * (g - rs) + t];
+        fanc[2 * (g - rs) + t] = (a >= 0 && !isb[a]) ? a : -1;
+      }
+    }
+    PetscCall(CmsMatSetOrderingAnchors(A, anc));
+    PetscCall(CmsMatSetOrderingAnchors(Z, anc));
+    PetscCall(CmsMatSetOrderingAnchors(F, fanc));
+    PetscCall(PetscFree2(anc, fanc));
+    PetscCall(PetscFree(isb));
+  }
+  PetscCall(CmsMumpsCreate(A, prefix, PETSC_TRUE, &mu));
+  PetscCall(CmsMumpsCreate(F, prefix, PETSC_TRUE, &mf));
+  PetscCall(CmsMumpsCreate(Z, prefix, PETSC_TRUE, &mz));
+  PetscCall(CmsMumpsGetStats(mu, &ed, &fd, NULL, &od));
+  PetscCall(CmsMumpsGetStats(mf, &ef, &ff, NULL, &of));
+  PetscCall(CmsMumpsGetStats(mz, &ez, &fz, NULL, &oz));
+  CHECK(od == 1 && of == 1 && oz == 1, "%s: flexcms' ordering used (INFOG(7) = 1): %d, %d, %d", prefix, (int)od, (int)of, (int)oz);
+  CHECK(ed == ef && fd == ff, "%s: factor of K_d: %" PetscInt64_FMT " entries, %g flops; of K_d without its zero couplings %" PetscInt64_FMT ", %g", prefix, ed, (double)fd, ef, (double)ff);
+  CHECK(ed < ez, "%s: factor of K_d: %" PetscInt64_FMT " entries, fewer than with its zero couplings (%" PetscInt64_FMT ")", prefix, ed, ez);
+  PetscCall(CmsMumpsDestroy(&mu));
+  PetscCall(CmsMumpsDestroy(&mf));
+  PetscCall(CmsMumpsDestroy(&mz));
+  PetscCall(MatDestroy(&F));
+  PetscCall(MatDestroy(&Z));
+  PetscFunctionReturn(0);
+}
+
 int main(int argc, char **argv)
 {
   Mat          A, A0, B, E, Bref, Kii;
@@ -192,28 +248,17 @@ int main(int argc, char **argv)
        zero couplings (F) and with them (A with its mark removed) */
     PetscCall(MatCreateSubMatrix(A0, is_i, is_i, MAT_INITIAL_MATRIX, &Kii));
     {
-      CmsMumps    mu, mf, mz;
-      Mat         F, Z;
+      CmsMumps    mu;
       Vec         r, x, ri, xi, y;
-      PetscReal   res, rn, xb = 0, fd, ff, fz;
-      PetscInt64  ed, ef, ez;
+      PetscReal   res, rn, xb = 0;
       PetscRandom rnd;
-      PetscCall(PetscOptionsSetValue(NULL, "-dec_mat_mumps_icntl_7", "1")); /* METIS ND of the pattern given, for all three */
+      PetscCall(PetscOptionsSetValue(NULL, "-dec_mat_mumps_icntl_7", "1")); /* METIS ND of the triplets' pattern */
       PetscCall(PetscOptionsSetValue(NULL, "-dec_mat_mumps_icntl_15", "0"));
+      PetscCall(PetscOptionsSetValue(NULL, "-dv_vertex_ordering", "true")); /* METIS ND of the vertex graph */
+      PetscCall(PetscOptionsSetValue(NULL, "-dv_mat_mumps_icntl_15", "0"));
+      PetscCall(CompareFactors(A, A0, is_b, "dec_", PETSC_FALSE));
+      PetscCall(CompareFactors(A, A0, is_b, "dv_", PETSC_TRUE));
       PetscCall(CmsMumpsCreate(A, "dec_", PETSC_TRUE, &mu));
-      PetscCall(Filtered(A0, is_b, &F));
-      PetscCall(CmsMumpsCreate(F, "dec_", PETSC_TRUE, &mf));
-      PetscCall(MatDuplicate(A, MAT_COPY_VALUES, &Z)); /* K_d's values and full pattern, no mark */
-      PetscCall(CmsMumpsCreate(Z, "dec_", PETSC_TRUE, &mz));
-      PetscCall(CmsMumpsGetStats(mu, &ed, &fd, NULL, NULL));
-      PetscCall(CmsMumpsGetStats(mf, &ef, &ff, NULL, NULL));
-      PetscCall(CmsMumpsGetStats(mz, &ez, &fz, NULL, NULL));
-      CHECK(ed == ef && fd == ff, "factor of K_d: %" PetscInt64_FMT " entries, %g flops; of K_d without its zero couplings %" PetscInt64_FMT ", %g", ed, (double)fd, ef, (double)ff);
-      CHECK(ed < ez, "factor of K_d: %" PetscInt64_FMT " entries, fewer than with its zero couplings (%" PetscInt64_FMT ")", ed, ez);
-      PetscCall(CmsMumpsDestroy(&mf));
-      PetscCall(CmsMumpsDestroy(&mz));
-      PetscCall(MatDestroy(&F));
-      PetscCall(MatDestroy(&Z));
       PetscCall(MatCreateVecs(A, &x, &r));
       PetscCall(PetscRandomCreate(PETSC_COMM_WORLD, &rnd));
       PetscCall(VecSetRandom(r, rnd));
