@@ -20,7 +20,9 @@ one run of each per round, so that a comparison sees one machine state); per run
   flops, GFLOP/s per core
                  MUMPS' flops of the elimination, and the busiest rank's flops per second of
                  the numeric phase (that rank sets its time; compare with the BLAS' dgemm)
-  stages         the summary's stage times; peak RSS of every rank (/usr/bin/time)
+  stages         the summary's stage times; peak RSS, system time and minor page faults of
+                 every rank (/usr/bin/time; the busiest rank's, medians): the price of fresh
+                 memory, which varies between machines of this kind
   error          max relative error of the first 10 elastic frequencies against the full model
                  (modal reduction of the same free part with the same spiders, cached)
 Times are medians over the repeats; the ratio is the median of the per-run ratios. The 2-rank
@@ -77,8 +79,9 @@ PAR_STAGES = ["read", "partition", "assemble", "constraint modes", "eigensolve",
 
 class PerfRunner(methods.Runner):
     def run(self, np, opts, env=None):
-        """As methods.Runner.run, with every rank under /usr/bin/time for its peak RSS."""
-        cmd = ["/usr/bin/time", "-f", "flexcms-peak-rss-kb %M", self.flexcms] + opts
+        """As methods.Runner.run, with every rank under /usr/bin/time for its peak RSS, system
+        time and minor page faults."""
+        cmd = ["/usr/bin/time", "-f", "flexcms-peak-rss-kb %M flexcms-sys-s %S flexcms-minflt %R", self.flexcms] + opts
         if np > 1:
             cmd = ["mpiexec", "--oversubscribe", "-n", str(np)] + cmd
         t0 = time.time()
@@ -108,6 +111,8 @@ def one_run(args, runner, msh, ref, label, np, extra, r):
     el = ref["elastic_hz"][:NCMP]
     s["wall"] = wall
     s["rss_kb"] = [int(x) for x in re.findall(r"flexcms-peak-rss-kb (\d+)", text)]
+    s["sys_s"] = [float(x) for x in re.findall(r"flexcms-sys-s ([0-9.]+)", text)]
+    s["minflt"] = [int(x) for x in re.findall(r"flexcms-minflt (\d+)", text)]
     s["max_rel_error"] = max(abs(a - b) / b for a, b in zip(f[:NCMP], el))
     s["ratio"] = wall / s["numeric_factor"] if s.get("numeric_factor") else None
     s["ratio_numeric"] = wall / s["factor_numeric"] if s.get("factor_numeric") else None
@@ -147,6 +152,8 @@ def summarize(label, np, samples):
             "ratio_numeric": med([s.get("ratio_numeric") for s in samples]),
             "flops": med([s.get("factor_flops") for s in samples]), "gflops_numeric": med([s.get("gflops_numeric") for s in samples]),
             "rss_mb_max_rank": max(max(s["rss_kb"] or [0]) for s in samples) / 1024.0,
+            "sys_max_rank": med([max(s["sys_s"]) if s.get("sys_s") else None for s in samples]),
+            "minflt_max_rank": med([max(s["minflt"]) if s.get("minflt") else None for s in samples]),
             "max_rel_error": max(s["max_rel_error"] for s in samples), "eig_residual": max(s.get("eig_residual", 0) for s in samples),
             "dof_free": samples[0].get("dof_free"), "blas": samples[0].get("blas"), "samples": samples,
             "events": {k: med([s.get("events", {}).get(k) for s in samples]) for k in samples[0].get("events", {})}}
@@ -178,15 +185,15 @@ def table(meta, rows):
            f"BLAS {meta['blas']}, {meta['ncores']} cores; medians of {meta['repeats']} run(s){', interleaved' if meta.get('interleave') else ''}; load average {meta['load_before']:.1f} before, {meta['load_after']:.1f} after", ""]
     names = sorted({k for r in rows if "stages" in r for k in r["stages"]}, key=lambda k: PAR_STAGES.index(k) if k in PAR_STAGES else 99)
     out.append("| variant | ranks | wall [s] | factorization [s] | wall / factorization | analysis [s] | numeric phase [s] | wall / numeric phase | flops | GFLOP/s per core | "
-               + " | ".join(names) + " | peak RSS / rank [MB] | max rel. error (10 freq.) |")
-    out.append("|---|---|---|---|---|---|---|---|---|---|" + "---|" * len(names) + "---|---|")
+               + " | ".join(names) + " | peak RSS / rank [MB] | system time / rank [s] | minor faults / rank | max rel. error (10 freq.) |")
+    out.append("|---|---|---|---|---|---|---|---|---|---|" + "---|" * len(names) + "---|---|---|---|")
     for r in rows:
         if "error" in r:
             out.append(f"| {r['label']} | {r['np']} | failed: {r['error']} |")
             continue
         out.append(f"| {r['label']} | {r['np']} | {fmt(r['wall'])} | {fmt(r['factorization'])} | {fmt(r['ratio'])} | {fmt(r.get('analysis'))} | {fmt(r.get('numeric'))} | {fmt(r.get('ratio_numeric'))} | {fmt(r.get('flops'), '{:.3g}')} | {fmt(r.get('gflops_numeric'), '{:.1f}')} | "
                    + " | ".join(fmt(r["stages"].get(k)) for k in names)
-                   + f" | {fmt(r['rss_mb_max_rank'], '{:.0f}')} | {fmt(r['max_rel_error'], '{:.2e}')} |")
+                   + f" | {fmt(r['rss_mb_max_rank'], '{:.0f}')} | {fmt(r.get('sys_max_rank'))} | {fmt(r.get('minflt_max_rank'), '{:.0f}')} | {fmt(r['max_rel_error'], '{:.2e}')} |")
     eff = [r for r in rows if "stages" in r]
     for label in sorted({r["label"] for r in eff}):
         one = next((r for r in eff if r["label"] == label and r["np"] == 1), None)
