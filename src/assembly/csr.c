@@ -416,9 +416,6 @@ PetscErrorCode CmsAsmCsrAdd(void *ctx, PetscInt n, const PetscInt eqs[], const P
   PetscFunctionReturn(0);
 }
 
-/* A matrix on the owned-row arrays (taken, or a copy of the pattern) and the value arrays
-   (taken); the matrix frees them on destruction. PETSc compacts the off-diagonal column
-   numbers in place, so two matrices never share the arrays. */
 /* A square AIJ matrix (m local rows, N global) on CSR arrays it takes over (each from
    PetscMalloc; off-diagonal columns global, oi/oj/oa unused on one rank); it frees them on
    destruction. */
@@ -442,36 +439,14 @@ PetscErrorCode CmsMatCreateOnArrays(MPI_Comm comm, PetscInt m, PetscInt N, Petsc
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode CreateOnArrays(CmsAsmCsr c, CmsModel model, PetscBool copy, PetscScalar *dv, PetscScalar *ov, Mat *A)
-{
-  PetscInt  m = c->neq, nd = c->di[m], no = c->oi[m];
-  PetscInt *di, *oi, *dj, *oj;
-
-  PetscFunctionBeginUser;
-  if (copy) {
-    PetscCall(PetscMalloc1(m + 1, &di));
-    PetscCall(PetscMalloc1(m + 1, &oi));
-    PetscCall(PetscMalloc1(PetscMax(nd, 1), &dj));
-    PetscCall(PetscMalloc1(PetscMax(no, 1), &oj));
-    PetscCall(PetscArraycpy(di, c->di, m + 1));
-    PetscCall(PetscArraycpy(oi, c->oi, m + 1));
-    PetscCall(PetscArraycpy(dj, c->dj, nd));
-    PetscCall(PetscArraycpy(oj, c->oj, no));
-  } else {
-    di = c->di;
-    oi = c->oi;
-    dj = c->dj;
-    oj = c->oj;
-    c->di = c->oi = c->dj = c->oj = NULL;
-  }
-  PetscCall(CmsMatCreateOnArrays(model->comm, m, model->neq_global, di, dj, dv, oi, oj, ov, A));
-  PetscFunctionReturn(0);
-}
-
+/* K takes the owned-row arrays; M the same diagonal-block pattern (di, dj: PETSc never changes
+   it, and K's arrays stay alive as long as M, through K's container composed on M: 25 MB per
+   rank less on the benchmark part) and copies of the off-diagonal pattern (oi, oj: PETSc
+   compacts the column numbers in place, per matrix). Both take their value arrays. */
 PetscErrorCode CmsAsmCsrFinish(CmsAsmCsr c, CmsModel model, Mat *K, Mat *M)
 {
   PetscScalar *buf;
-  PetscInt     nd = c->di[c->neq];
+  PetscInt     m = c->neq, nd = c->di[m], no = c->oi[m], *di = c->di, *dj = c->dj, *oi, *oj;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMalloc1(c->nrecv, &buf));
@@ -488,10 +463,24 @@ PetscErrorCode CmsAsmCsrFinish(CmsAsmCsr c, CmsModel model, Mat *K, Mat *M)
   PetscCall(PetscFree(buf));
   PetscCall(PetscFree(c->sk));
   PetscCall(PetscFree(c->sm));
-  PetscCall(CreateOnArrays(c, model, PETSC_TRUE, c->dm, c->om, M));
-  c->dm = c->om = NULL;
-  PetscCall(CreateOnArrays(c, model, PETSC_FALSE, c->dk, c->ok, K));
+  PetscCall(PetscMalloc1(m + 1, &oi));
+  PetscCall(PetscMalloc1(PetscMax(no, 1), &oj));
+  PetscCall(PetscArraycpy(oi, c->oi, m + 1));
+  PetscCall(PetscArraycpy(oj, c->oj, no));
+  PetscCall(CmsMatCreateOnArrays(model->comm, m, model->neq_global, c->di, c->dj, c->dk, c->oi, c->oj, c->ok, K));
+  c->di = c->oi = c->dj = c->oj = NULL;
   c->dk = c->ok = NULL;
+  {
+    PetscContainer kct, mct;
+    CsrArrays     *arr;
+    PetscCall(CmsMatCreateOnArrays(model->comm, m, model->neq_global, di, dj, c->dm, oi, oj, c->om, M));
+    c->dm = c->om = NULL;
+    PetscCall(PetscObjectQuery((PetscObject)*M, "CmsCsrArrays", (PetscObject *)&mct));
+    PetscCall(PetscContainerGetPointer(mct, (void **)&arr));
+    arr->di = arr->dj = NULL; /* K's */
+    PetscCall(PetscObjectQuery((PetscObject)*K, "CmsCsrArrays", (PetscObject *)&kct));
+    PetscCall(PetscObjectCompose((PetscObject)*M, "CmsCsrPatternOwner", (PetscObject)kct));
+  }
   PetscFunctionReturn(0);
 }
 
