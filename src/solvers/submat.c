@@ -178,8 +178,13 @@ PetscErrorCode CmsMatDecouple(Mat A, IS is_b, PetscScalar diag, Mat *Bib, CmsDec
     PetscCall(MatAssemblyBegin(*Bib, MAT_FINAL_ASSEMBLY));
     PetscCall(MatAssemblyEnd(*Bib, MAT_FINAL_ASSEMBLY));
   }
-  /* a boundary row without a diagonal entry would be a zero row of K_d */
-  PetscCheck(diag == 0.0 || ndiag == nb_loc, PETSC_COMM_SELF, PETSC_ERR_PLIB, "CmsMatDecouple: %" PetscInt_FMT " of %" PetscInt_FMT " boundary rows have no diagonal entry", nb_loc - ndiag, nb_loc);
+  /* a boundary row without a diagonal entry would be a zero row of K_d: a DOF no element
+     connects (counted on all ranks, so that every rank reports it) */
+  if (diag != 0.0) {
+    PetscInt missing = nb_loc - ndiag;
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &missing, 1, MPIU_INT, MPI_SUM, comm));
+    PetscCheck(!missing, comm, PETSC_ERR_USER_INPUT, "%" PetscInt_FMT " of the %" PetscInt_FMT " boundary DOF have no stiffness entry at all (no element connects them): check the -interface groups", missing, nb_glob);
+  }
   if (Ao) PetscCall(PetscObjectStateIncrease((PetscObject)A)); /* the blocks' states changed, not A's */
   PetscCall(PetscObjectCompose((PetscObject)A, CMS_DECOUPLED_KEY, (PetscObject)is_b));
   *out = d;
