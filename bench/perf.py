@@ -66,8 +66,8 @@ VARIANTS = {  # options, or (options, environment)
     "ompi_default": ([], {"FLEXCMS_MPI_DEFAULTS": "0"}),  # Open MPI's own transport selection (UCX probe)
     "basis80": ["-fixed_block_ncv", "80"],  # the block eigensolver's earlier default basis (2 nev + 5 b)
     "own_start": ["-fixed_block_start_shared", "false"],  # the start block solved by the eigensolver, not with the constraint modes
-    "no_node_blocks": ["-cms_spmm_node_blocks", "false"],
-    "orth_cgs2": ["-fixed_block_orth", "cgs2"],  # two full Gram-Schmidt passes per block, as before session 9  # the mass products entry by entry, as before session 6
+    "no_node_blocks": ["-cms_spmm_node_blocks", "false"],  # the mass products entry by entry, as before session 6
+    "orth_cgs2": ["-fixed_block_orth", "cgs2"],  # two full Gram-Schmidt passes per block, as before session 9
     "slepc": ["-fixed_eigensolver", "slepc"],
     # the pipeline before issue #7 (as far as options reach: the sparse x dense kernel is always flexcms')
     "baseline": (["-fixed_eigensolver", "slepc", "-cms_assembly", "petsc", "-cms_node_order", "input", "-cms_mumps_interface", "petsc"],

@@ -261,6 +261,11 @@ PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMump
 PetscErrorCode CmsMumpsSolveArrays(CmsMumps mumps, PetscInt nrhs, const PetscScalar b[], PetscInt ldb, PetscScalar x[], PetscInt ldx);
 PetscErrorCode CmsMumpsMatSolve(CmsMumps mumps, Mat B, Mat X);
 PetscErrorCode CmsMumpsGetInertia(CmsMumps mumps, PetscInt *nneg, PetscInt *nzero);
+/* Entries in the factors from MUMPS' INFOG(29) (negative: millions). */
+static inline PetscInt64 CmsMumpsEntries(PetscInt64 infog29)
+{
+  return infog29 >= 0 ? infog29 : -infog29 * 1000000;
+}
 PetscErrorCode CmsMumpsGetStats(CmsMumps mumps, PetscInt64 *factor_entries, PetscReal *flops, PetscReal *flops_local, PetscInt *ordering);
 PetscErrorCode CmsMumpsGetTimes(CmsMumps mumps, PetscLogDouble *analysis, PetscLogDouble *numeric);
 PetscErrorCode CmsMumpsDestroy(CmsMumps *mumps);
@@ -285,8 +290,6 @@ PetscErrorCode CmsMatCopyDecoupledRows(Mat A, Mat B);
 /* Collective: per local row (*local) and ghost column of the off-diagonal block (*ghost) the
    position of the decoupled row, or -1; both NULL if A has none. Free with PetscFree. */
 PetscErrorCode CmsMatDecoupledMasks(Mat A, PetscInt **local, PetscInt **ghost);
-/* A square AIJ matrix on CSR arrays it takes over and frees (src/assembly/csr.c). */
-PetscErrorCode CmsMatCreateOnArrays(MPI_Comm comm, PetscInt m, PetscInt N, PetscInt *di, PetscInt *dj, PetscScalar *da, PetscInt *oi, PetscInt *oj, PetscScalar *oa, Mat *A);
 /* Number of eigenvalues of (A, B) below lambda, from the inertia of A - lambda B. */
 PetscErrorCode CmsSturmCount(Mat A, Mat B, PetscReal lambda, PetscInt *count);
 /* Name of the BLAS library the process runs on (from /proc/self/maps). */
@@ -432,7 +435,7 @@ PetscErrorCode CmsReductionCheck(CmsReduction red);
 PetscErrorCode CmsReductionSelectModes(CmsReduction red);
 PetscErrorCode CmsBasisFixSigns(Mat V, Vec w, PetscReal flip[]);
 PetscErrorCode CmsReductionAllocRaw(CmsReduction red, PetscInt nb, PetscInt nr);
-PetscErrorCode CmsReductionRecordRaw(CmsReduction red, PetscInt nb, PetscInt nr, PetscInt off, const CmsEigenResult *eig, const CmsFactor *f);
+PetscErrorCode CmsReductionRecordRaw(CmsReduction red, PetscInt nb, PetscInt nr, PetscInt off, const CmsEigenResult *eig, const CmsFactorTimes *times);
 PetscErrorCode CmsReductionFactorShifted(CmsReduction red, CmsTimer *timer, Mat *A, CmsFactor *f);
 PetscErrorCode CmsReductionFactorAt(CmsReduction red, PetscReal sigma, CmsTimer *timer, Mat *A, CmsFactor *f);
 PetscErrorCode CmsReductionModesBelowFmax(CmsReduction red, Mat A, Mat B, PetscInt nexclude, PetscInt *nmodes);

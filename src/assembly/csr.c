@@ -417,18 +417,28 @@ PetscErrorCode CmsAsmCsrAdd(void *ctx, PetscInt n, const PetscInt eqs[], const P
 }
 
 /* A square AIJ matrix (m local rows, N global) on CSR arrays it takes over (each from
-   PetscMalloc; off-diagonal columns global, oi/oj/oa unused on one rank); it frees them on
-   destruction. */
-PetscErrorCode CmsMatCreateOnArrays(MPI_Comm comm, PetscInt m, PetscInt N, PetscInt *di, PetscInt *dj, PetscScalar *da, PetscInt *oi, PetscInt *oj, PetscScalar *oa, Mat *A)
+   PetscMalloc; off-diagonal columns global, oi/oj/oa unused on one rank) and frees on
+   destruction. With owner (a matrix made here), di and dj are owner's: not freed, and owner's
+   arrays live as long as this matrix (owner's container composed on it). PETSc never changes
+   the diagonal block's pattern; the off-diagonal column numbers it compacts in place, per matrix,
+   so oi and oj are never shared. */
+static PetscErrorCode CreateOnArrays(MPI_Comm comm, PetscInt m, PetscInt N, PetscInt *di, PetscInt *dj, PetscScalar *da, PetscInt *oi, PetscInt *oj, PetscScalar *oa, Mat owner, Mat *A)
 {
   CsrArrays     *arr;
-  PetscContainer ct;
+  PetscContainer ct, oct = NULL;
   PetscMPIInt    size;
 
   PetscFunctionBeginUser;
+  if (owner) {
+    CsrArrays *oarr;
+    PetscCall(PetscObjectQuery((PetscObject)owner, "CmsCsrArrays", (PetscObject *)&oct));
+    PetscCheck(oct, comm, PETSC_ERR_PLIB, "the pattern's owner was not made on CSR arrays");
+    PetscCall(PetscContainerGetPointer(oct, (void **)&oarr));
+    PetscCheck(oarr->di == di && oarr->dj == dj, comm, PETSC_ERR_PLIB, "the shared pattern is not the owner's");
+  }
   PetscCallMPI(MPI_Comm_size(comm, &size));
   PetscCall(PetscNew(&arr));
-  *arr = (CsrArrays){di, dj, oi, oj, da, oa};
+  *arr = (CsrArrays){owner ? NULL : di, owner ? NULL : dj, oi, oj, da, oa};
   if (size == 1) PetscCall(MatCreateSeqAIJWithArrays(comm, m, m, di, dj, da, A));
   else PetscCall(MatCreateMPIAIJWithSplitArrays(comm, m, m, N, N, di, dj, da, oi, oj, oa, A));
   PetscCall(PetscContainerCreate(PETSC_COMM_SELF, &ct));
@@ -436,13 +446,12 @@ PetscErrorCode CmsMatCreateOnArrays(MPI_Comm comm, PetscInt m, PetscInt N, Petsc
   PetscCall(PetscContainerSetUserDestroy(ct, CsrArraysDestroy));
   PetscCall(PetscObjectCompose((PetscObject)*A, "CmsCsrArrays", (PetscObject)ct));
   PetscCall(PetscContainerDestroy(&ct));
+  if (oct) PetscCall(PetscObjectCompose((PetscObject)*A, "CmsCsrPatternOwner", (PetscObject)oct));
   PetscFunctionReturn(0);
 }
 
-/* K takes the owned-row arrays; M the same diagonal-block pattern (di, dj: PETSc never changes
-   it, and K's arrays stay alive as long as M, through K's container composed on M: 25 MB per
-   rank less on the benchmark part) and copies of the off-diagonal pattern (oi, oj: PETSc
-   compacts the column numbers in place, per matrix). Both take their value arrays. */
+/* K takes the owned-row arrays, M shares K's diagonal-block pattern (25 MB per rank on the
+   benchmark part) with a copy of the off-diagonal one; both take their value arrays. */
 PetscErrorCode CmsAsmCsrFinish(CmsAsmCsr c, CmsModel model, Mat *K, Mat *M)
 {
   PetscScalar *buf;
@@ -467,20 +476,11 @@ PetscErrorCode CmsAsmCsrFinish(CmsAsmCsr c, CmsModel model, Mat *K, Mat *M)
   PetscCall(PetscMalloc1(PetscMax(no, 1), &oj));
   PetscCall(PetscArraycpy(oi, c->oi, m + 1));
   PetscCall(PetscArraycpy(oj, c->oj, no));
-  PetscCall(CmsMatCreateOnArrays(model->comm, m, model->neq_global, c->di, c->dj, c->dk, c->oi, c->oj, c->ok, K));
+  PetscCall(CreateOnArrays(model->comm, m, model->neq_global, c->di, c->dj, c->dk, c->oi, c->oj, c->ok, NULL, K));
   c->di = c->oi = c->dj = c->oj = NULL;
   c->dk = c->ok = NULL;
-  {
-    PetscContainer kct, mct;
-    CsrArrays     *arr;
-    PetscCall(CmsMatCreateOnArrays(model->comm, m, model->neq_global, di, dj, c->dm, oi, oj, c->om, M));
-    c->dm = c->om = NULL;
-    PetscCall(PetscObjectQuery((PetscObject)*M, "CmsCsrArrays", (PetscObject *)&mct));
-    PetscCall(PetscContainerGetPointer(mct, (void **)&arr));
-    arr->di = arr->dj = NULL; /* K's */
-    PetscCall(PetscObjectQuery((PetscObject)*K, "CmsCsrArrays", (PetscObject *)&kct));
-    PetscCall(PetscObjectCompose((PetscObject)*M, "CmsCsrPatternOwner", (PetscObject)kct));
-  }
+  PetscCall(CreateOnArrays(model->comm, m, model->neq_global, di, dj, c->dm, oi, oj, c->om, *K, M));
+  c->dm = c->om = NULL;
   PetscFunctionReturn(0);
 }
 

@@ -215,7 +215,7 @@ PetscErrorCode CmsExclusiveScan(MPI_Comm comm, PetscInt n, PetscInt *start)
 
 /* Raw-basis bookkeeping common to the methods: nr columns, nb of them boundary modes; the
    eigenpairs of eig (may be NULL) are the columns off .. off + eig->nconv. */
-PetscErrorCode CmsReductionRecordRaw(CmsReduction red, PetscInt nb, PetscInt nr, PetscInt off, const CmsEigenResult *eig, const CmsFactor *f)
+PetscErrorCode CmsReductionRecordRaw(CmsReduction red, PetscInt nb, PetscInt nr, PetscInt off, const CmsEigenResult *eig, const CmsFactorTimes *times)
 {
   PetscFunctionBeginUser;
   PetscCall(CmsReductionAllocRaw(red, nb, nr));
@@ -226,7 +226,7 @@ PetscErrorCode CmsReductionRecordRaw(CmsReduction red, PetscInt nb, PetscInt nr,
     }
     red->eig_its = eig->its;
   }
-  red->factor = f->times;
+  red->factor = *times;
   PetscFunctionReturn(0);
 }
 

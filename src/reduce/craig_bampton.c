@@ -16,7 +16,7 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
   PetscScalar      *t;
   const PetscScalar *psi, *phi;
   PetscInt          ldt, ldpsi, ldphi;
-  PetscErrorCode    ierr;
+  PetscErrorCode    ierr = 0;
 
   PetscFunctionBeginUser;
   PetscCall(MatGetOwnershipRange(red->K, &rstart, &rend));
@@ -67,7 +67,6 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
 
   /* fixed-boundary normal modes on the same factor */
   PetscCall(CmsStagePush(timer, CMS_STAGE_EIGEN));
-  ierr = 0;
   if (nm > 0) {
     Mat SX0 = NULL; /* a view of Y; the solver takes a copy */
     if (X0) PetscCall(MatDenseGetSubMatrix(Y, PETSC_DECIDE, PETSC_DECIDE, nb, nb + nx, &SX0));
@@ -93,7 +92,7 @@ static PetscErrorCode BuildCB(CmsReduction red, CmsTimer *timer)
 
   /* T = [I 0; Psi Phi_in] in the equation numbering, boundary columns first: Y's and V's
      columns, which have the row layout of K, and in the boundary rows exactly I and 0 */
-  PetscCall(CmsReductionRecordRaw(red, nb, nb + nm, nb, nm > 0 ? &eig : NULL, &f));
+  PetscCall(CmsReductionRecordRaw(red, nb, nb + nm, nb, nm > 0 ? &eig : NULL, &f.times)); /* the factor is gone, its times kept */
   PetscCall(MatDestroy(&red->T));
   PetscCall(MatCreateDense(comm, rend - rstart, PETSC_DECIDE, PETSC_DETERMINE, nb + nm, NULL, &red->T));
   PetscCall(PetscObjectSetName((PetscObject)red->T, "cms_basis"));

@@ -321,7 +321,7 @@ static PetscErrorCode BuildCC(CmsReduction red, CmsTimer *timer)
   PetscCall(CmsStagePop(timer));
 
   /* T = [Phi_r | Phi_e | Psi] */
-  PetscCall(CmsReductionRecordRaw(red, nb, nrig + nm + nb, nrig, nm > 0 ? &ee : NULL, &f));
+  PetscCall(CmsReductionRecordRaw(red, nb, nrig + nm + nb, nrig, nm > 0 ? &ee : NULL, &f.times));
   for (PetscInt j = 0; j < red->nr; j++) red->raw_kind[j] = j < nrig ? CMS_RAW_RIGID : (j < nrig + nm ? CMS_RAW_NORMAL : CMS_RAW_ATTACHMENT);
   PetscCall(MatDestroy(&red->T));
   {

@@ -102,7 +102,7 @@ static PetscErrorCode BuildModal(CmsReduction red, CmsTimer *timer)
   }
   PetscCall(CmsStagePop(timer));
 
-  PetscCall(CmsReductionRecordRaw(red, 0, nm, nrig, neig ? &eig : NULL, &f));
+  PetscCall(CmsReductionRecordRaw(red, 0, nm, nrig, neig ? &eig : NULL, &f.times));
   for (PetscInt j = 0; j < nrig; j++) red->raw_kind[j] = CMS_RAW_RIGID; /* lambda 0, residual 0 */
   PetscCall(MatDestroy(&red->T));
   PetscCall(MatCreateDense(comm, n, PETSC_DECIDE, N, nm, NULL, &red->T));

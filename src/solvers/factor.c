@@ -145,7 +145,7 @@ static PetscErrorCode FactorStats(CmsFactor *f)
     PetscCall(MatMumpsGetRinfog(F, 3, &f->times.flops));
     PetscCall(MatMumpsGetRinfo(F, 3, &local));
     PetscCall(MatMumpsGetInfog(F, 29, &e));
-    f->times.entries = e >= 0 ? (PetscInt64)e : -(PetscInt64)e * 1000000; /* negative: millions */
+    f->times.entries = CmsMumpsEntries(e);
   }
   PetscCallMPI(MPIU_Allreduce(&local, &f->times.flops_busiest, 1, MPIU_REAL, MPIU_MAX, comm));
   f->times.stats = PETSC_TRUE;

@@ -571,7 +571,7 @@ PetscErrorCode CmsMumpsGetTimes(CmsMumps mu, PetscLogDouble *analysis, PetscLogD
 PetscErrorCode CmsMumpsGetStats(CmsMumps mu, PetscInt64 *factor_entries, PetscReal *flops, PetscReal *flops_local, PetscInt *ordering)
 {
   PetscFunctionBeginUser;
-  if (factor_entries) *factor_entries = mu->id.INFOG(29) >= 0 ? (PetscInt64)mu->id.INFOG(29) : -(PetscInt64)mu->id.INFOG(29) * 1000000;
+  if (factor_entries) *factor_entries = CmsMumpsEntries((PetscInt64)mu->id.INFOG(29));
   if (flops) *flops = mu->id.rinfog[2];
   if (flops_local) *flops_local = mu->id.rinfo[2];
   if (ordering) *ordering = (PetscInt)mu->id.INFOG(7);
