@@ -246,6 +246,7 @@ typedef struct {
 /* nlag > 0: A is the saddle-point matrix of a model with nlag RBE3 multipliers, positive definite
    on its constraints (symmetric-indefinite factorization, inertia checked). */
 PetscErrorCode CmsFactorCreate(Mat A, const char prefix[], PetscInt nlag, CmsTimer *timer, CmsFactor *f);
+PetscErrorCode CmsFactorCheckOptions(MPI_Comm comm, const char prefix[]);
 PetscErrorCode CmsOrderingRegister(void);
 PetscErrorCode CmsMetisNDOrder(MPI_Comm comm, const char prefix[], PetscInt n, const PetscInt ia[], const PetscInt ja[], PetscInt perm[]);
 PetscErrorCode CmsMetisNDOptionsUsed(MPI_Comm comm, const char prefix[]);
@@ -258,6 +259,8 @@ PetscErrorCode CmsMatCopyOrderingAnchors(Mat A, Mat B);
 /* MUMPS called directly (src/solvers/mumps.c): one analysis and factorization of A (SYM = 1
    if spd, else 2), block solves with distributed right-hand sides and solution. */
 PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMumps *mumps);
+PetscErrorCode CmsMumpsCheckOptions(MPI_Comm comm, const char prefix[], PetscBool direct);
+PetscErrorCode CmsMumpsCheckOrdering(MPI_Comm comm, const char prefix[], PetscInt used, PetscInt analysis);
 PetscErrorCode CmsMumpsSolveArrays(CmsMumps mumps, PetscInt nrhs, const PetscScalar b[], PetscInt ldb, PetscScalar x[], PetscInt ldx);
 PetscErrorCode CmsMumpsMatSolve(CmsMumps mumps, Mat B, Mat X);
 PetscErrorCode CmsMumpsGetInertia(CmsMumps mumps, PetscInt *nneg, PetscInt *nzero);

@@ -20,6 +20,7 @@ CANT = os.path.join(MESHES, "cantilever_hex20.msh")
 # point "far" outside every element (a group without a node of the model)
 SPG = os.path.join(MESHES, "spider_groups.msh")
 BEAM = os.path.join(MESHES, "beam_line.msh")
+MISSING = os.path.join(MESHES, "no_such_mesh.msh")
 SEC = ["-beam_beam_A", "1e-4", "-beam_beam_Iy", "1e-9", "-beam_beam_Iz", "1e-9", "-beam_beam_J", "2e-9"]
 failures = []
 
@@ -36,12 +37,15 @@ def digest(path):
 
 
 def case(name, args, code, needle, tmp, good, early=False):
-    """early: the error must come before the factorization (with progress on, no factorization
-    line on stderr), i.e. before any expensive work."""
+    """early: the error must come before the mesh is read, i.e. before any expensive work: the
+    mesh file is replaced by one that does not exist, and still the option is named (and with
+    progress on, no factorization line is on stderr)."""
     out = os.path.join(tmp, "result.h5")
     before = digest(out) if os.path.exists(out) else None
+    if early:
+        args = [MISSING if i and args[i - 1] == "-mesh" else a for i, a in enumerate(args)] + ["-cms_progress", "1"]
     t0 = time.time()
-    rc, so, se = run(args + (["-cms_progress", "1"] if early else []), out)
+    rc, so, se = run(args, out)
     dt = time.time() - t0
     leftovers = [f for f in os.listdir(tmp) if ".tmp." in f]
     ok = rc == code and needle.lower() in se.lower() and not leftovers
@@ -145,7 +149,27 @@ def main():
             ("zero -cms_residual_tol", CB + ["-cms_residual_tol", "0"], 2, "-cms_residual_tol 0"),
             ("negative -cms_rigid_check_tol", CB + ["-cms_method", "cc", "-cms_rigid_check_tol", "-1"], 2, "-cms_rigid_check_tol -1"),
             ("modal: free-mode block size", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-free_block_size", "-2"] + MAT, 2, "-free_block_size -2: must be positive"),
+            # MUMPS' controls: MUMPS itself would order with AMD for ICNTL(7) = 99 and fail only in
+            # the numeric phase for a negative ICNTL(14)
+            ("MUMPS ordering out of range", CB + ["-factor_mat_mumps_icntl_7", "99"], 2, "-factor_mat_mumps_icntl_7 99: out of range"),
+            ("MUMPS ordering negative", CB + ["-factor_mat_mumps_icntl_7", "-1"], 2, "-factor_mat_mumps_icntl_7 -1: out of range"),
+            ("MUMPS workspace relaxation negative", CB + ["-factor_mat_mumps_icntl_14", "-5"], 2, "-factor_mat_mumps_icntl_14 -5: out of range"),
+            ("MUMPS memory limit negative", CB + ["-factor_mat_mumps_icntl_23", "-1"], 2, "-factor_mat_mumps_icntl_23 -1: out of range"),
+            ("MUMPS analysis kind out of range", CB + ["-factor_mat_mumps_icntl_28", "3"], 2, "-factor_mat_mumps_icntl_28 3: out of range"),
+            ("MUMPS control set by the interface", CB + ["-factor_mat_mumps_icntl_20", "0"], 2, "-factor_mat_mumps_icntl_20: ICNTL(20) is set by flexcms"),
+            ("MUMPS control not an integer", CB + ["-factor_mat_mumps_icntl_7", "2.5"], 2, "-factor_mat_mumps_icntl_7 2.5: an integer is expected"),
+            ("flexcms' ordering through PETSc's interface", CB + ["-cms_mumps_interface", "petsc", "-factor_mat_mumps_icntl_7", "1"], 2, "-factor_mat_mumps_icntl_7 1: flexcms' own ordering needs"),
+            ("two orderings", CB + ["-factor_vertex_ordering", "-factor_mat_mumps_icntl_7", "4"], 2, "both choose the ordering"),
+            ("Sturm-count ordering out of range", CB + ["-cms_fmax", "5000", "-sturm_mat_mumps_icntl_7", "9"], 2, "-sturm_mat_mumps_icntl_7 9: out of range"),
+            ("unknown MUMPS interface", CB + ["-cms_mumps_interface", "pardiso"], 2, "cms_mumps_interface"),
         ]
+        # orderings this MUMPS lacks: it would fall back to PORD without a word; known after its analysis
+        cases += [
+            ("METIS ordering of a MUMPS without METIS", CB + ["-factor_mat_mumps_icntl_7", "5"], 2, "-factor_mat_mumps_icntl_7 5: this MUMPS is built without METIS"),
+            ("SCOTCH ordering of a MUMPS without SCOTCH, PETSc's interface", CB + ["-cms_mumps_interface", "petsc", "-factor_mat_mumps_icntl_7", "3"], 2, "-factor_mat_mumps_icntl_7 3: this MUMPS is built without SCOTCH"),
+        ]
+        if NP > 1:  # a parallel analysis needs PT-SCOTCH or ParMETIS (1 rank: MUMPS analyses sequentially)
+            cases.append(("parallel MUMPS analysis without PT-SCOTCH or ParMETIS", CB + ["-factor_mat_mumps_icntl_28", "2"], 2, "-factor_mat_mumps_icntl_28 2) needs PT-SCOTCH or ParMETIS"))
         for name, args, code, needle in cases:
             case(name, args, code, needle, tmp, out)
         for name, args, code, needle in early:

@@ -155,6 +155,10 @@ PetscErrorCode CmsReductionSetFromOptions(CmsReduction red)
   /* the eigensolver's options now, not after the factorization (minutes on a large model);
      without normal modes they stay unread, so a stray one is reported as unused */
   if (red->eig_prefix && (red->nmodes > 0 || red->fmax > 0)) PetscCall(CmsEigenCheckOptions(red->comm, red->eig_prefix));
+  /* and the factorizations' (every method factors K or K - sigma M; -cms_fmax one more for the
+     Sturm count) */
+  PetscCall(CmsFactorCheckOptions(red->comm, "factor_"));
+  if (red->fmax > 0) PetscCall(CmsFactorCheckOptions(red->comm, "sturm_"));
   PetscFunctionReturn(0);
 }
 

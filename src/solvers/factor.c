@@ -56,19 +56,45 @@ static PetscErrorCode ShellMatApply(PC pc, Mat B, Mat X)
   PetscFunctionReturn(0);
 }
 
+/* The factored matrix of PETSc's interface if MUMPS made it, else NULL (another solver behind it,
+   -factor_pc_factor_mat_solver_type). */
+static PetscErrorCode PetscMumpsFactor(KSP ksp, Mat *F)
+{
+  PC            pc;
+  MatSolverType type;
+  PetscBool     mumps;
+
+  PetscFunctionBeginUser;
+  *F = NULL;
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PCFactorGetMatSolverType(pc, &type));
+  PetscCall(PetscStrcmp(type, MATSOLVERMUMPS, &mumps));
+  if (mumps) PetscCall(PCFactorGetMatrix(pc, F));
+  PetscFunctionReturn(0);
+}
+
+/* The ordering PETSc's MUMPS factorization used against the one asked for. */
+static PetscErrorCode PetscMumpsCheckOrdering(KSP ksp, const char prefix[])
+{
+  Mat      F;
+  PetscInt used, analysis;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMumpsFactor(ksp, &F));
+  if (!F) PetscFunctionReturn(0);
+  PetscCall(MatMumpsGetInfog(F, 7, &used));
+  PetscCall(MatMumpsGetInfog(F, 32, &analysis));
+  PetscCall(CmsMumpsCheckOrdering(PetscObjectComm((PetscObject)ksp), prefix, used, analysis));
+  PetscFunctionReturn(0);
+}
+
 /* The factorization through PETSc's MATSOLVERMUMPS (-cms_mumps_interface petsc). */
 static PetscErrorCode FactorPetsc(CmsFactor *f, const char prefix[])
 {
   PC pc;
 
   PetscFunctionBeginUser;
-  {
-    char      opt[128];
-    PetscBool on = PETSC_FALSE;
-    PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%svertex_ordering", prefix));
-    PetscCall(PetscOptionsGetBool(NULL, NULL, opt, &on, NULL));
-    PetscCheck(!on, PetscObjectComm((PetscObject)f->A), PETSC_ERR_USER_INPUT, "%s needs flexcms' MUMPS interface (-cms_mumps_interface direct): PETSc's orders the matrix itself", opt);
-  }
+  PetscCall(CmsMumpsCheckOptions(PetscObjectComm((PetscObject)f->A), prefix, PETSC_FALSE));
   PetscCall(KSPGetPC(f->ksp, &pc));
   PetscCall(PCSetType(pc, PCCHOLESKY));
   PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
@@ -78,6 +104,7 @@ static PetscErrorCode FactorPetsc(CmsFactor *f, const char prefix[])
   PetscCall(MumpsDefault(prefix, "icntl_7", "4"));
   PetscCall(KSPSetFromOptions(f->ksp));
   PetscCall(KSPSetUp(f->ksp));
+  PetscCall(PetscMumpsCheckOrdering(f->ksp, prefix));
   {
     Mat            F;
     MatFactorError err;
@@ -118,6 +145,18 @@ static PetscErrorCode MumpsDirect(PetscBool *direct)
   PetscFunctionReturn(0);
 }
 
+/* The options of the factorizations with this prefix, checked when the run starts, before the
+   mesh is read: the interface and the MUMPS controls (CmsMumpsCheckOptions). */
+PetscErrorCode CmsFactorCheckOptions(MPI_Comm comm, const char prefix[])
+{
+  PetscBool direct;
+
+  PetscFunctionBeginUser;
+  PetscCall(MumpsDirect(&direct));
+  PetscCall(CmsMumpsCheckOptions(comm, prefix, direct));
+  PetscFunctionReturn(0);
+}
+
 /* MUMPS' statistics of the factorization, the same on every rank: flops (all ranks, from RINFOG,
    and the busiest rank's), entries in the factors (INFOG: global on every rank); from either
    interface, none for another solver behind PETSc's. */
@@ -131,17 +170,11 @@ static PetscErrorCode FactorStats(CmsFactor *f)
   if (f->mumps) {
     PetscCall(CmsMumpsGetStats(f->mumps, &f->times.entries, &f->times.flops, &local, NULL));
   } else {
-    PC            pc;
-    Mat           F;
-    MatSolverType type;
-    PetscBool     mumps;
-    PetscInt      e;
+    Mat      F;
+    PetscInt e;
 
-    PetscCall(KSPGetPC(f->ksp, &pc));
-    PetscCall(PCFactorGetMatSolverType(pc, &type));
-    PetscCall(PetscStrcmp(type, MATSOLVERMUMPS, &mumps));
-    if (!mumps) PetscFunctionReturn(0);
-    PetscCall(PCFactorGetMatrix(pc, &F));
+    PetscCall(PetscMumpsFactor(f->ksp, &F));
+    if (!F) PetscFunctionReturn(0);
     PetscCall(MatMumpsGetRinfog(F, 3, &f->times.flops));
     PetscCall(MatMumpsGetRinfo(F, 3, &local));
     PetscCall(MatMumpsGetInfog(F, 29, &e));
@@ -328,6 +361,7 @@ PetscErrorCode CmsSturmCount(Mat A, Mat B, PetscReal lambda, PetscInt *count)
     PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
     PetscCall(KSPSetFromOptions(ksp));
     PetscCall(KSPSetUp(ksp));
+    PetscCall(PetscMumpsCheckOrdering(ksp, "sturm_"));
     PetscCall(PCFactorGetMatrix(pc, &F));
     PetscCall(MatGetInertia(F, &nneg, &nzero, &npos));
     PetscCall(KSPDestroy(&ksp));

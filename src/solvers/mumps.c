@@ -70,6 +70,7 @@ static PetscErrorCode MumpsCheck(CmsMumps mu, const char what[])
   PetscCheck(e1 != -10, mu->comm, PETSC_ERR_MAT_CH_ZRPVT, "%s: MUMPS found the matrix numerically singular (INFOG(1) = -10, %d pivots eliminated): the model is singular or not positive definite (free or under-supported part, or a mechanism)", what, e2);
   PetscCheck(!WorkspaceShort(e1), mu->comm, PETSC_ERR_MEM, "%s: MUMPS workspace too small (INFOG(1) = %d, INFOG(2) = %d): raise -%smat_mumps_icntl_14 (memory relaxation in percent, default 20)", what, e1, e2, mu->prefix);
   PetscCheck(e1 != -19, mu->comm, PETSC_ERR_MEM, "%s: the memory MUMPS may use (-%smat_mumps_icntl_23, %d MB) is too small (INFOG(1) = -19, INFOG(2) = %d)", what, mu->prefix, (int)mu->id.ICNTL(23), e2);
+  PetscCheck(e1 != -38, mu->comm, PETSC_ERR_USER_INPUT, "%s: a parallel analysis (-%smat_mumps_icntl_28 2) needs PT-SCOTCH or ParMETIS, which this MUMPS is built without (INFOG(1) = -38)", what, mu->prefix);
   PetscCheck(e1 != -13, mu->comm, PETSC_ERR_MEM, "%s: MUMPS could not allocate %d %s (INFOG(1) = -13): out of memory", what, e2 < 0 ? -e2 : e2, e2 < 0 ? "million entries" : "entries");
   SETERRQ(mu->comm, PETSC_ERR_LIB, "%s: MUMPS failed with INFOG(1) = %d, INFOG(2) = %d (see the MUMPS users' guide, section 8)", what, e1, e2);
 }
@@ -111,13 +112,74 @@ static PetscErrorCode MumpsFactorNumeric(CmsMumps mu)
   PetscFunctionReturn(0);
 }
 
-/* User controls under the names PETSc's interface reads; the ones this interface sets itself
-   are refused. */
-static PetscErrorCode MumpsOptions(CmsMumps mu, const char prefix[])
+/* The MUMPS controls given as options for the factorizations with this prefix (-<prefix>mat_mumps_
+   icntl_<k>, the names PETSc's interface reads), checked when the run starts and again when a
+   factorization is set up: an ICNTL is an integer; the direct interface refuses those it sets
+   itself; out-of-range values of the controls below are errors, where MUMPS would silently use
+   its default (ICNTL(7) = 99 orders with AMD) or fail later (ICNTL(14) < 0); the ordering is
+   chosen once, by ICNTL(7) or by the vertex ordering. What a control does beyond this is MUMPS'. */
+PetscErrorCode CmsMumpsCheckOptions(MPI_Comm comm, const char prefix[], PetscBool direct)
 {
   static const int fixed[] = {5, 18, 20, 21};
+  static const struct {
+    int         k, lo, hi;
+    const char *what;
+  } range[] = {
+    {7,  0, 7,         "the ordering: 0 AMD, 1 flexcms' METIS ND (direct interface), 2 AMF, 3 SCOTCH, 4 PORD, 5 METIS, 6 QAMD, 7 automatic"},
+    {14, 0, PETSC_MAX_INT, "the workspace relaxation, in percent"},
+    {23, 0, PETSC_MAX_INT, "the memory per rank in MB, 0 for MUMPS' estimate"},
+    {28, 0, 2,         "the analysis: 0 automatic, 1 sequential, 2 parallel"},
+  };
+  char      opt[128], opt7[128];
+  PetscBool vset, von, set7;
 
   PetscFunctionBeginUser;
+  if (!prefix) prefix = "";
+  for (int k = 1; k <= 60; k++) {
+    PetscReal v;
+    PetscBool set;
+
+    PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%smat_mumps_icntl_%d", prefix, k));
+    PetscCall(PetscOptionsGetReal(NULL, NULL, opt, &v, &set));
+    if (!set) continue;
+    PetscCheck(PetscAbsReal(v) < 2147483647.0 && v == PetscFloorReal(v), comm, PETSC_ERR_USER_INPUT, "%s %g: an integer is expected", opt, (double)v);
+    for (size_t j = 0; direct && j < PETSC_STATIC_ARRAY_LENGTH(fixed); j++) PetscCheck(k != fixed[j], comm, PETSC_ERR_USER_INPUT, "%s: ICNTL(%d) is set by flexcms' MUMPS interface (use -cms_mumps_interface petsc to control it)", opt, k);
+    for (size_t j = 0; j < PETSC_STATIC_ARRAY_LENGTH(range); j++)
+      PetscCheck(k != range[j].k || (v >= range[j].lo && v <= range[j].hi), comm, PETSC_ERR_USER_INPUT, "%s %d: out of range (ICNTL(%d), %s)", opt, (int)v, k, range[j].what);
+    PetscCheck(direct || k != 7 || v != 1, comm, PETSC_ERR_USER_INPUT, "%s 1: flexcms' own ordering needs flexcms' MUMPS interface (-cms_mumps_interface direct)", opt);
+  }
+  PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%svertex_ordering", prefix));
+  PetscCall(PetscOptionsGetBool(NULL, NULL, opt, &von, &vset));
+  PetscCall(PetscSNPrintf(opt7, sizeof(opt7), "-%smat_mumps_icntl_7", prefix));
+  PetscCall(PetscOptionsHasName(NULL, NULL, opt7, &set7));
+  PetscCheck(!(vset && von && !direct), comm, PETSC_ERR_USER_INPUT, "%s needs flexcms' MUMPS interface (-cms_mumps_interface direct): PETSc's orders the matrix itself", opt);
+  PetscCheck(!(vset && von && set7), comm, PETSC_ERR_USER_INPUT, "%s and %s both choose the ordering: give one", opt, opt7);
+  PetscFunctionReturn(0);
+}
+
+/* An ordering asked for by ICNTL(7) that MUMPS did not use: Debian's MUMPS is built without
+   SCOTCH (3) and METIS (5) and falls back to PORD without an error. Called after the analysis
+   with the ordering used (INFOG(7)); a sequential analysis only (INFOG(32) = 1), a parallel one
+   reports its own orderings. */
+PetscErrorCode CmsMumpsCheckOrdering(MPI_Comm comm, const char prefix[], PetscInt used, PetscInt analysis)
+{
+  char      opt[128];
+  PetscInt  asked;
+  PetscBool set;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%smat_mumps_icntl_7", prefix ? prefix : ""));
+  PetscCall(PetscOptionsGetInt(NULL, NULL, opt, &asked, &set));
+  if (!set || analysis != 1 || (asked != 3 && asked != 5)) PetscFunctionReturn(0);
+  PetscCheck(used == asked, comm, PETSC_ERR_USER_INPUT, "%s %" PetscInt_FMT ": this MUMPS is built without %s and ordered with %" PetscInt_FMT " instead (INFOG(7)); choose 0 (AMD), 2 (AMF), 4 (PORD), 6 (QAMD), 1 (flexcms' METIS nested dissection) or the default", opt, asked, asked == 3 ? "SCOTCH" : "METIS", used);
+  PetscFunctionReturn(0);
+}
+
+/* User controls under the names PETSc's interface reads (checked by CmsMumpsCheckOptions). */
+static PetscErrorCode MumpsOptions(CmsMumps mu, const char prefix[])
+{
+  PetscFunctionBeginUser;
+  PetscCall(CmsMumpsCheckOptions(mu->comm, prefix, PETSC_TRUE));
   for (int real = 0; real < 2; real++) /* ICNTL(1..60), then CNTL(1..15) */
     for (int k = 1; k <= (real ? 15 : 60); k++) {
       char      name[64];
@@ -127,13 +189,8 @@ static PetscErrorCode MumpsOptions(CmsMumps mu, const char prefix[])
       PetscCall(PetscSNPrintf(name, sizeof(name), "-%smat_mumps_%s_%d", prefix ? prefix : "", real ? "cntl" : "icntl", k));
       PetscCall(PetscOptionsGetReal(NULL, NULL, name, &v, &set));
       if (!set) continue;
-      if (real) {
-        mu->id.CNTL(k) = v;
-        continue;
-      }
-      PetscCheck(PetscAbsReal(v) < 2147483647.0 && v == PetscFloorReal(v), mu->comm, PETSC_ERR_USER_INPUT, "%s %g: an integer is expected", name, (double)v);
-      for (size_t j = 0; j < sizeof(fixed) / sizeof(fixed[0]); j++) PetscCheck(k != fixed[j], mu->comm, PETSC_ERR_USER_INPUT, "%s: ICNTL(%d) is set by flexcms' MUMPS interface (use -cms_mumps_interface petsc to control it)", name, k);
-      mu->id.ICNTL(k) = (MUMPS_INT)v;
+      if (real) mu->id.CNTL(k) = v;
+      else mu->id.ICNTL(k) = (MUMPS_INT)v;
     }
   PetscFunctionReturn(0);
 }
@@ -333,7 +390,7 @@ static PetscErrorCode VertexOrdering(CmsMumps mu, Mat A, const PetscInt dl[], co
 {
   const PetscInt *anc, *garray = NULL, *ia, *ja, *ib = NULL, *jb = NULL;
   char            opt[128], opt7[128];
-  PetscBool       on, set, set7, isseq, ismpi, done;
+  PetscBool       on, set7, isseq, ismpi, done;
   PetscMPIInt     size;
   PetscInt        nb, boff = 0, nghost = 0, ne = 0, nanc = 0, nanc_all = 0, n, nv = 0, total, nbend;
   PetscInt       *lfirst, *gblk, *gh = NULL;
@@ -348,13 +405,10 @@ static PetscErrorCode VertexOrdering(CmsMumps mu, Mat A, const PetscInt dl[], co
   PetscCallMPI(MPI_Comm_size(mu->comm, &size));
   on = (PetscBool)(size > 1);
   PetscCall(PetscSNPrintf(opt, sizeof(opt), "-%svertex_ordering", prefix));
-  PetscCall(PetscOptionsGetBool(NULL, NULL, opt, &on, &set));
+  PetscCall(PetscOptionsGetBool(NULL, NULL, opt, &on, NULL));
   PetscCall(PetscSNPrintf(opt7, sizeof(opt7), "-%smat_mumps_icntl_7", prefix));
   PetscCall(PetscOptionsHasName(NULL, NULL, opt7, &set7));
-  if (set7) { /* the user's MUMPS ordering */
-    PetscCheck(!(set && on), mu->comm, PETSC_ERR_USER_INPUT, "%s and %s both choose the ordering: give one", opt, opt7);
-    on = PETSC_FALSE;
-  }
+  if (set7) on = PETSC_FALSE; /* the user's MUMPS ordering (not both: CmsMumpsCheckOptions) */
   PetscCall(CmsMatGetOrderingAnchors(A, &anc));
   PetscCall(PetscObjectTypeCompare((PetscObject)A, MATSEQAIJ, &isseq));
   PetscCall(PetscObjectTypeCompare((PetscObject)A, MATMPIAIJ, &ismpi));
@@ -522,6 +576,7 @@ PetscErrorCode CmsMumpsCreate(Mat A, const char prefix[], PetscBool spd, CmsMump
   PetscCall(PetscLogEventBegin(CMS_EVENT_MUMPS_ANALYSIS, A, 0, 0, 0));
   PetscCall(MumpsRun(mu, 1, "MUMPS analysis"));
   PetscCall(PetscLogEventEnd(CMS_EVENT_MUMPS_ANALYSIS, A, 0, 0, 0));
+  PetscCall(CmsMumpsCheckOrdering(mu->comm, prefix, (PetscInt)mu->id.INFOG(7), (PetscInt)mu->id.INFOG(32)));
   PetscCall(PetscFree(mu->id.perm_in));
   PetscCall(PetscFree(mu->id.blkptr));
   mu->id.perm_in = NULL;
