@@ -294,6 +294,7 @@ PetscErrorCode CmsMatCopyDecoupledRows(Mat A, Mat B);
    position of the decoupled row, or -1; both NULL if A has none. Free with PetscFree. */
 PetscErrorCode CmsMatDecoupledMasks(Mat A, PetscInt **local, PetscInt **ghost);
 /* Number of eigenvalues of (A, B) below lambda, from the inertia of A - lambda B. */
+PetscErrorCode CmsMatShifted(Mat A, Mat B, PetscReal sigma, Mat *C);
 PetscErrorCode CmsSturmCount(Mat A, Mat B, PetscReal lambda, PetscInt *count);
 /* Name of the BLAS library the process runs on (from /proc/self/maps). */
 PetscErrorCode CmsBlasName(char name[], size_t len);

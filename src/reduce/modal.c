@@ -47,9 +47,7 @@ PetscErrorCode CmsReductionFactorAt(CmsReduction red, PetscReal sigma, CmsTimer 
 
   PetscFunctionBeginUser;
   PetscCall(MatGetSize(red->K, &N, NULL));
-  PetscCall(MatDuplicate(red->K, MAT_COPY_VALUES, A));
-  PetscCall(MatAXPY(*A, -sigma, red->M, SAME_NONZERO_PATTERN));
-  PetscCall(CmsMatCopyOrderingAnchors(red->K, *A));
+  PetscCall(CmsMatShifted(red->K, red->M, sigma, A));
   PetscCall(CmsFactorCreate(*A, "factor_", red->nlag, timer, f));
   PetscCall(CmsProgress(red->comm, "factorization of K - sigma M (%" PetscInt_FMT " DOF, sigma = %g): %.2f s", N, (double)sigma, f->times.total));
   PetscFunctionReturn(0);

@@ -322,6 +322,18 @@ PetscErrorCode CmsBlasName(char name[], size_t len)
   PetscFunctionReturn(0);
 }
 
+/* C = A - sigma B, with what a factorization uses of A: the mesh's ordering anchors and
+   Craig-Bampton's decoupled boundary rows (none for a matrix not decoupled). */
+PetscErrorCode CmsMatShifted(Mat A, Mat B, PetscReal sigma, Mat *C)
+{
+  PetscFunctionBeginUser;
+  PetscCall(MatDuplicate(A, MAT_COPY_VALUES, C));
+  PetscCall(MatAXPY(*C, -sigma, B, SAME_NONZERO_PATTERN));
+  PetscCall(CmsMatCopyOrderingAnchors(A, *C));
+  PetscCall(CmsMatCopyDecoupledRows(A, *C));
+  PetscFunctionReturn(0);
+}
+
 /* Sturm-sequence count: the number of eigenvalues of (A, B) below lambda is the number of
    negative pivots of the LDL^T factorization of A - lambda B (Sylvester's law of inertia).
    One symmetric-indefinite MUMPS factorization of that shifted matrix (prefix sturm_). */
@@ -333,10 +345,7 @@ PetscErrorCode CmsSturmCount(Mat A, Mat B, PetscReal lambda, PetscInt *count)
 
   PetscFunctionBeginUser;
   PetscCall(CmsOrderingRegister());
-  PetscCall(MatDuplicate(A, MAT_COPY_VALUES, &C));
-  PetscCall(MatAXPY(C, -lambda, B, SAME_NONZERO_PATTERN));
-  PetscCall(CmsMatCopyOrderingAnchors(A, C));
-  PetscCall(CmsMatCopyDecoupledRows(A, C)); /* K_d - lambda M_d: the boundary pivots are 1 */
+  PetscCall(CmsMatShifted(A, B, lambda, &C)); /* K_d - lambda M_d: the boundary pivots are 1 */
   PetscCall(MatSetOption(C, MAT_SYMMETRIC, PETSC_TRUE));
   PetscCall(MatSetOption(C, MAT_SPD, PETSC_FALSE));
   PetscCall(MumpsInertiaDefaults("sturm_"));
