@@ -21,6 +21,9 @@ find_library(MATH_LIBRARY m)
 find_path(MUMPS_INCLUDE_DIR dmumps_c.h REQUIRED)
 find_library(DMUMPS_LIBRARY dmumps REQUIRED)
 find_library(MUMPS_COMMON_LIBRARY mumps_common REQUIRED)
+# libyaml (PETSc's YAML options files): flexcms checks an options file's syntax before PETSc reads it
+find_path(YAML_INCLUDE_DIR yaml.h REQUIRED)
+find_library(YAML_LIBRARY yaml REQUIRED)
 
 file(GLOB_RECURSE FLEXCMS_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.c)
 # the sparse x dense kernel relies on loop vectorization (-O3; AVX2 clone chosen at run time)
@@ -28,8 +31,8 @@ set_source_files_properties(${PROJECT_SOURCE_DIR}/src/solvers/spmm.c PROPERTIES 
 list(FILTER FLEXCMS_LIB_SOURCES EXCLUDE REGEX "/src/app/")
 
 add_library(flexcms_core STATIC ${FLEXCMS_LIB_SOURCES})
-target_include_directories(flexcms_core PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${METIS_INCLUDE_DIR} ${MUMPS_INCLUDE_DIR})
-target_link_libraries(flexcms_core PUBLIC PkgConfig::SLEPC PkgConfig::PETSC PkgConfig::HDF5 PkgConfig::LAPACK MPI::MPI_C ${DMUMPS_LIBRARY} ${MUMPS_COMMON_LIBRARY} ${METIS_LIBRARY} ${MATH_LIBRARY})
+target_include_directories(flexcms_core PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${METIS_INCLUDE_DIR} ${MUMPS_INCLUDE_DIR} ${YAML_INCLUDE_DIR})
+target_link_libraries(flexcms_core PUBLIC PkgConfig::SLEPC PkgConfig::PETSC PkgConfig::HDF5 PkgConfig::LAPACK MPI::MPI_C ${DMUMPS_LIBRARY} ${MUMPS_COMMON_LIBRARY} ${METIS_LIBRARY} ${YAML_LIBRARY} ${MATH_LIBRARY})
 target_compile_options(flexcms_core PRIVATE -Wall -Wextra)
 target_compile_definitions(flexcms_core PUBLIC FLEXCMS_VERSION="${PROJECT_VERSION}")
 

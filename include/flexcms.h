@@ -15,6 +15,11 @@
 /* Exit code for a PETSc error code. */
 int CmsExitCodeFromError(PetscErrorCode ierr);
 
+/* Before PetscInitialize (after MPI_Init): every -options_file / -options_file_yaml of argv
+   readable, and YAML ones loadable; else CMS_EXIT_INPUT after one message (printed by rank 0),
+   else 0. */
+int CmsCheckOptionsFiles(int argc, char **argv, int rank);
+
 /* ---------------------------------------------------------------------------------------
    Stages: wall-clock timing per pipeline phase, shown by -log_view and in the summary.
    --------------------------------------------------------------------------------------- */

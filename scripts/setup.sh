@@ -3,6 +3,7 @@
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config
       petsc-dev slepc-dev libmetis-dev libmumps-dev  # libmumps-dev: dmumps_c.h, flexcms calls MUMPS directly
+      libyaml-dev  # yaml.h: options files are checked before PETSc reads them (petsc-dev depends on it too)
       openmpi-bin libopenmpi-dev libhdf5-openmpi-dev
       libopenblas-dev libopenblas0-pthread
       gmsh python3-numpy python3-h5py python3-matplotlib

@@ -75,6 +75,12 @@ def main():
         bad_yml = os.path.join(tmp, "bad.yml")
         with open(bad_yml, "w") as f:
             f.write("cms:\n  nmodes: four\n")
+        broken_yml = os.path.join(tmp, "broken.yml")  # an unclosed flow sequence: a YAML syntax error
+        with open(broken_yml, "w") as f:
+            f.write("cms:\n  method: modal\n  nmodes: [3\n")
+        tab_yml = os.path.join(tmp, "tab.yaml")  # a tab in the indentation
+        with open(tab_yml, "w") as f:
+            f.write("cms:\n\tnmodes: 3\n")
         cases = [
             ("missing mesh file", ["-mesh", os.path.join(tmp, "nope.msh")] + MAT, 2, "nope.msh"),
             ("no -mesh", MAT, 2, "-mesh"),
@@ -104,6 +110,12 @@ def main():
             ("non-numeric option value", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_shift_rel", "x1"] + MAT, 2, "option -cms_shift_rel x1: not a number"),
             ("non-boolean option value", ["-mesh", BAR, "-interface", "end_a", "-cms_method", "cc", "-cms_cc_refactor", "maybe"] + MAT, 2, "option -cms_cc_refactor maybe: not a boolean"),
             ("non-boolean -cms_spmm_node_blocks", ["-mesh", BAR, "-interface", "end_a", "-cms_spmm_node_blocks", "sometimes"] + MAT, 2, "option -cms_spmm_node_blocks sometimes: not a boolean"),
+            # options files: PETSc reads them inside its initialization (a traceback, exit 1);
+            # flexcms checks them before, naming the file, and for YAML the place of the error
+            ("missing options file", ["-mesh", CANT, "-options_file", os.path.join(tmp, "nojob.yml")] + MAT, 2, "-options_file " + os.path.join(tmp, "nojob.yml") + ": cannot open the options file"),
+            ("YAML syntax error in an options file", ["-mesh", CANT, "-options_file", broken_yml] + MAT, 2, "broken.yml: not valid YAML: did not find expected ',' or ']' at line 4, column 1 (while parsing a flow sequence begun at line 3, column 11)"),
+            ("tab in a YAML options file", ["-mesh", CANT, "-options_file", tab_yml] + MAT, 2, "tab.yaml: not valid YAML: found character that cannot start any token at line 2, column 1"),
+            ("options file without a name", ["-mesh", CANT] + MAT + ["-options_file"], 2, "-options_file needs a file name"),
             ("non-integer value in an options file", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-options_file", bad_yml] + MAT, 2, "option -cms_nmodes four: not an integer"),
             # spiders
             ("spider on an unknown group", ["-mesh", BAR, "-spider", "end_c", "-interface", "end_a"] + MAT, 2, "end_c"),

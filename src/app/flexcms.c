@@ -225,8 +225,24 @@ int main(int argc, char **argv)
   int            code;
 
   MpiTransportDefaults();
+  /* MPI first, so that the options files are checked before PETSc reads them (inside its
+     initialization, where an error is a traceback) and a bad one ends every rank cleanly */
+  if (MPI_Init(&argc, &argv) != MPI_SUCCESS) return CMS_EXIT_INTERNAL;
+  {
+    int rank;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    code = CmsCheckOptionsFiles(argc, argv, rank);
+    if (code) {
+      MPI_Barrier(MPI_COMM_WORLD); /* the message is out before any rank exits */
+      MPI_Finalize();
+      return code;
+    }
+  }
   ierr = SlepcInitialize(&argc, &argv, NULL, help);
-  if (ierr) return CMS_EXIT_INTERNAL;
+  if (ierr) {
+    MPI_Finalize();
+    return CMS_EXIT_INTERNAL;
+  }
   (void)PetscTime(&t_start);
   (void)PetscOptionsGetBool(NULL, NULL, "-cms_traceback", &cms_traceback, NULL);
   (void)PetscPushErrorHandler(CmsErrorHandler, NULL);
@@ -242,9 +258,11 @@ int main(int argc, char **argv)
     if (size > 1) MPI_Abort(PETSC_COMM_WORLD, code);
     (void)PetscPopErrorHandler();
     (void)SlepcFinalize();
+    MPI_Finalize();
     return code;
   }
   (void)PetscPopErrorHandler();
   ierr = SlepcFinalize();
+  MPI_Finalize(); /* PETSc leaves it to whoever initialized MPI */
   return ierr ? CMS_EXIT_INTERNAL : CMS_EXIT_OK;
 }

@@ -1,0 +1,74 @@
+/* The options files named on the command line (-options_file, -options_file_yaml), checked before
+   PETSc reads them. PETSc reads them inside its initialization, where a missing file or a YAML
+   syntax error is a PETSc traceback and exit 1; here it is one line naming the file (and for YAML
+   the line and column of the error) and exit 2, like any other bad input. */
+#include <errno.h>
+#include <stdio.h>
+#include <string.h>
+#include <yaml.h>
+#include "flexcms.h"
+
+static int EndsWith(const char *s, const char *suffix)
+{
+  size_t n = strlen(s), m = strlen(suffix);
+  return n >= m && !strcmp(s + n - m, suffix);
+}
+
+/* 0, or a message in msg: the file cannot be read, or is not YAML PETSc's parser loads. */
+static int CheckFile(const char *opt, const char *path, int yaml, char *msg, size_t len)
+{
+  FILE           *fp = fopen(path, "rb");
+  yaml_parser_t   parser;
+  yaml_document_t doc;
+  int             bad = 0;
+
+  if (!fp) {
+    snprintf(msg, len, "%s %s: cannot open the options file (%s)", opt, path, strerror(errno));
+    return 1;
+  }
+  if (yaml) {
+    if (!yaml_parser_initialize(&parser)) {
+      fclose(fp);
+      snprintf(msg, len, "%s %s: cannot set up the YAML parser", opt, path);
+      return 1;
+    }
+    yaml_parser_set_input_file(&parser, fp);
+    if (!yaml_parser_load(&parser, &doc)) {
+      const yaml_mark_t *p = &parser.problem_mark, *c = &parser.context_mark;
+      size_t             n;
+
+      n = (size_t)snprintf(msg, len, "%s %s: not valid YAML: %s at line %lu, column %lu", opt, path, parser.problem ? parser.problem : "syntax error", (unsigned long)p->line + 1, (unsigned long)p->column + 1);
+      if (parser.context && n < len) snprintf(msg + n, len - n, " (%s begun at line %lu, column %lu)", parser.context, (unsigned long)c->line + 1, (unsigned long)c->column + 1);
+      bad = 1;
+    } else yaml_document_delete(&doc);
+    yaml_parser_delete(&parser);
+  }
+  fclose(fp);
+  return bad;
+}
+
+int CmsCheckOptionsFiles(int argc, char **argv, int rank)
+{
+  for (int i = 1; i < argc; i++) {
+    const char *opt = argv[i];
+    char        msg[1024];
+    int         yaml;
+
+    if (strcmp(opt, "-options_file") && strcmp(opt, "-options_file_yaml")) continue;
+    if (i + 1 >= argc || argv[i + 1][0] == '-') snprintf(msg, sizeof(msg), "%s needs a file name", opt);
+    else {
+      /* as PETSc decides: -options_file_yaml, or a name ending in .yaml or .yml */
+      yaml = !strcmp(opt, "-options_file_yaml") || EndsWith(argv[i + 1], ".yaml") || EndsWith(argv[i + 1], ".yml");
+      if (!CheckFile(opt, argv[i + 1], yaml, msg, sizeof(msg))) {
+        i++;
+        continue;
+      }
+    }
+    if (rank == 0) {
+      fprintf(stderr, "flexcms: error: %s\nflexcms: failed (exit code %d: bad input)\n", msg, CMS_EXIT_INPUT);
+      fflush(stderr);
+    }
+    return CMS_EXIT_INPUT;
+  }
+  return 0;
+}
