@@ -144,6 +144,7 @@ def main():
             ("point mass on a dependent node", ["-mesh", SPG, "-spider", "xmax", "-pointmass", "xmax_edge", "-pointmass_xmax_edge_m", "1", "-interface", "xmax"] + MAT, 2, 'point-mass group "xmax_edge"'),
             ("point mass without m", ["-mesh", BEAM, "-beams", "beam"] + SEC + ["-fix", "root", "-pointmass", "tip", "-cms_method", "modal"] + MAT, 2, "-pointmass_tip_m"),
             ("point inertia not positive", ["-mesh", BEAM, "-beams", "beam"] + SEC + ["-fix", "root", "-pointmass", "tip", "-pointmass_tip_m", "1", "-pointmass_tip_inertia", "1,1,-1,0,0,0", "-cms_method", "modal"] + MAT, 2, "positive semi-definite"),
+            ("output is a directory", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "2", "-output", tmp] + MAT, 2, f"-output {tmp} is a directory"),
             ("output directory missing", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "2", "-output", os.path.join(tmp, "no", "dir", "x.h5")] + MAT, 2, "no/dir"),
         ]
         # the eigensolver's options are checked when the run starts, before any factorization

@@ -1,5 +1,6 @@
 /* flexcms: the thin executable. Parse options, run the stages, print the summary. */
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include "flexcms.h"
 #include "cms_h5.h"
@@ -100,13 +101,15 @@ static PetscErrorCode CheckUnusedOptions(MPI_Comm comm, PetscBool strict)
 }
 
 /* Fail before any computation when the result could not be written: its directory must exist
-   and be writable. */
+   and be writable, and the name must not be a directory itself. */
 static PetscErrorCode CheckOutputDirectory(MPI_Comm comm, const char output[])
 {
-  char  dir[PETSC_MAX_PATH_LEN];
-  char *slash;
+  char        dir[PETSC_MAX_PATH_LEN];
+  char       *slash;
+  struct stat st;
 
   PetscFunctionBeginUser;
+  PetscCheck(stat(output, &st) != 0 || !S_ISDIR(st.st_mode), comm, PETSC_ERR_USER_INPUT, "-output %s is a directory: give a file name, e.g. %s/result.h5", output, output);
   PetscCall(PetscStrncpy(dir, output, sizeof(dir)));
   slash = strrchr(dir, '/');
   if (slash) *slash = 0;
