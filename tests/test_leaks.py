@@ -93,7 +93,7 @@ def main():
             data = f.read()
         with open(trunc_bin, "wb") as f:
             f.write(data[:5000])
-        os.mkdir(os.path.join(tmp, "isdir.h5"))
+        os.mkdir(os.path.join(tmp, "blocked.xmf"))  # the XDMF sidecar cannot be written: exit 4 after the whole run
         beam = ["-mesh", fr.mesh("beam_line"), "-beams", "beam", "-beam_beam_A", "1e-4", "-beam_beam_Iy", "1e-9",
                 "-beam_beam_Iz", "1e-9", "-beam_beam_J", "2e-9", "-fix", "root", "-pointmass", "tip",
                 "-pointmass_tip_m", "1", "-cms_method", "modal", "-cms_nmodes", "4"]
@@ -111,7 +111,7 @@ def main():
                                             "-cms_nmodes", "4", "-output", out], 2),
             ("numerical: SLEPc eigensolver not converged", cb + ["-fixed_eigensolver", "slepc", "-fixed_eps_max_it", "1", "-fixed_eps_ncv", "8", "-output", out], 3),
             ("numerical: block eigensolver not converged", cb + ["-fixed_block_max_it", "0", "-fixed_block_ncv", "12", "-output", out], 3),
-            ("output not writable (a directory)", modal + ["-output", os.path.join(tmp, "isdir.h5")], 4),
+            ("output not writable (the .xmf sidecar's name is a directory)", modal + ["-output", os.path.join(tmp, "blocked.h5"), "-output_xdmf"], 4),
         ]
         leaks_by_site = collections.Counter()
         bytes_by_site = collections.Counter()

@@ -1,7 +1,7 @@
 /* The options files named on the command line (-options_file, -options_file_yaml), checked before
    PETSc reads them. PETSc reads them inside its initialization, where a missing file or a YAML
-   syntax error is a PETSc traceback and exit 1; here it is one line naming the file (and for YAML
-   the line and column of the error) and exit 2, like any other bad input. */
+   syntax error is a PETSc traceback and exit 1; here it is one line naming the file (and the line,
+   for YAML also the column, of the error) and exit 2, like any other bad input. */
 #include <errno.h>
 #include <stdio.h>
 #include <string.h>
@@ -14,7 +14,28 @@ static int EndsWith(const char *s, const char *suffix)
   return n >= m && !strcmp(s + n - m, suffix);
 }
 
-/* 0, or a message in msg: the file cannot be read, or is not YAML PETSc's parser loads. */
+/* A plain options file as PETSc reads it: after removing a '#' comment, every line that is not
+   empty starts with an option (-name) or with "alias". */
+static int CheckPlain(FILE *fp, const char *opt, const char *path, char *msg, size_t len)
+{
+  char          line[4096];
+  unsigned long n = 0;
+
+  while (fgets(line, sizeof(line), fp)) {
+    char *c = strchr(line, '#'), *tok;
+
+    n++;
+    if (c) *c = 0;
+    tok = strtok(line, " \t\r\n");
+    if (!tok || tok[0] == '-' || !strcmp(tok, "alias")) continue;
+    snprintf(msg, len, "%s %s, line %lu: \"%s\" is not an option (options start with -)", opt, path, n, tok);
+    return 1;
+  }
+  return 0;
+}
+
+/* 0, or a message in msg: the file cannot be read, is not YAML PETSc's parser loads, or is a
+   plain file with a line PETSc would refuse. */
 static int CheckFile(const char *opt, const char *path, int yaml, char *msg, size_t len)
 {
   FILE           *fp = fopen(path, "rb");
@@ -42,7 +63,7 @@ static int CheckFile(const char *opt, const char *path, int yaml, char *msg, siz
       bad = 1;
     } else yaml_document_delete(&doc);
     yaml_parser_delete(&parser);
-  }
+  } else bad = CheckPlain(fp, opt, path, msg, len);
   fclose(fp);
   return bad;
 }
