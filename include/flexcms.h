@@ -16,8 +16,8 @@
 int CmsExitCodeFromError(PetscErrorCode ierr);
 
 /* Before PetscInitialize (after MPI_Init): every -options_file / -options_file_yaml of argv
-   readable, and YAML ones loadable; else CMS_EXIT_INPUT after one message (printed by rank 0),
-   else 0. */
+   readable, YAML ones loadable, plain ones made of option lines; else CMS_EXIT_INPUT after one
+   message (printed by rank 0), else 0. */
 int CmsCheckOptionsFiles(int argc, char **argv, int rank);
 
 /* ---------------------------------------------------------------------------------------
@@ -298,8 +298,9 @@ PetscErrorCode CmsMatCopyDecoupledRows(Mat A, Mat B);
 /* Collective: per local row (*local) and ghost column of the off-diagonal block (*ghost) the
    position of the decoupled row, or -1; both NULL if A has none. Free with PetscFree. */
 PetscErrorCode CmsMatDecoupledMasks(Mat A, PetscInt **local, PetscInt **ghost);
-/* Number of eigenvalues of (A, B) below lambda, from the inertia of A - lambda B. */
+/* C = A - sigma B, carrying A's ordering anchors and decoupled rows. */
 PetscErrorCode CmsMatShifted(Mat A, Mat B, PetscReal sigma, Mat *C);
+/* Number of eigenvalues of (A, B) below lambda, from the inertia of A - lambda B. */
 PetscErrorCode CmsSturmCount(Mat A, Mat B, PetscReal lambda, PetscInt *count);
 /* Name of the BLAS library the process runs on (from /proc/self/maps). */
 PetscErrorCode CmsBlasName(char name[], size_t len);

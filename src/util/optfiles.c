@@ -20,10 +20,14 @@ static int CheckPlain(FILE *fp, const char *opt, const char *path, char *msg, si
 {
   char          line[4096];
   unsigned long n = 0;
+  int           cont = 0; /* this read continues a line longer than the buffer */
 
   while (fgets(line, sizeof(line), fp)) {
     char *c = strchr(line, '#'), *tok;
+    int   skip = cont;
 
+    cont = !strchr(line, '\n');
+    if (skip) continue;
     n++;
     if (c) *c = 0;
     tok = strtok(line, " \t\r\n");
