@@ -78,9 +78,9 @@ def main():
         broken_yml = os.path.join(tmp, "broken.yml")  # an unclosed flow sequence: a YAML syntax error
         with open(broken_yml, "w") as f:
             f.write("cms:\n  method: modal\n  nmodes: [3\n")
-        plain_opts = os.path.join(tmp, "job.opts")  # a plain options file with a line PETSc refuses
-        with open(plain_opts, "w") as f:
-            f.write("# comment\n-cms_method modal # trailing comment\ncms_nmodes 3\n")
+        plain_opts = os.path.join(tmp, "job.opts")  # a plain options file with a line PETSc refuses,
+        with open(plain_opts, "w") as f:  # after a line longer than the checker's read buffer (not two lines)
+            f.write("# comment\n-cms_method modal # trailing comment\n-cms_disable " + "1," * 2500 + "1\ncms_nmodes 3\n")
         tab_yml = os.path.join(tmp, "tab.yaml")  # a tab in the indentation
         with open(tab_yml, "w") as f:
             f.write("cms:\n\tnmodes: 3\n")
@@ -118,7 +118,7 @@ def main():
             ("missing options file", ["-mesh", CANT, "-options_file", os.path.join(tmp, "nojob.yml")] + MAT, 2, "-options_file " + os.path.join(tmp, "nojob.yml") + ": cannot open the options file"),
             ("YAML syntax error in an options file", ["-mesh", CANT, "-options_file", broken_yml] + MAT, 2, "broken.yml: not valid YAML: did not find expected ',' or ']' at line 4, column 1 (while parsing a flow sequence begun at line 3, column 11)"),
             ("tab in a YAML options file", ["-mesh", CANT, "-options_file", tab_yml] + MAT, 2, "tab.yaml: not valid YAML: found character that cannot start any token at line 2, column 1"),
-            ("plain options file, a line without an option", ["-mesh", CANT, "-options_file", plain_opts] + MAT, 2, 'job.opts, line 3: "cms_nmodes" is not an option'),
+            ("plain options file, a line without an option", ["-mesh", CANT, "-options_file", plain_opts] + MAT, 2, 'job.opts, line 4: "cms_nmodes" is not an option'),
             ("options file without a name", ["-mesh", CANT] + MAT + ["-options_file"], 2, "-options_file needs a file name"),
             ("non-integer value in an options file", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-options_file", bad_yml] + MAT, 2, "option -cms_nmodes four: not an integer"),
             # spiders
