@@ -11,6 +11,8 @@ static const char help[] = "flexcms: Craig-Bampton and modal reduction of solid 
                            "  -material_E, -material_nu, -material_rho   isotropic material of every volume\n"
                            "  -material_<group>_E (_nu, _rho)   override for one physical volume group\n"
                            "  -fix group[:xyz],...              fixed supports   -interface group,...  boundary DOF\n"
+                           "  -spider group[:rbe3],...          a 6-DOF attachment node tied to each group (RBE2 by default)\n"
+                           "  -beams group  -pointmass group    beam elements (-beam_<group>_A ...), point masses (-pointmass_<group>_m ...)\n"
                            "  -cms_method cb|cc|modal  -cms_nmodes N  -output file.h5  -write_matrices DIR\n"
                            "  -cms_fmin F -cms_fmax F -cms_enable 7,8,10-12 -cms_disable 9   mode selection (/modes/enabled)\n"
                            "  -cms_check (full-model residuals, opt-in)  -output_shapes false  -invariants 1,2,7   lean runs\n"
@@ -18,7 +20,8 @@ static const char help[] = "flexcms: Craig-Bampton and modal reduction of solid 
                            "Solver objects: -factor_ (the shared MUMPS factorization: -factor_mat_mumps_icntl_7 ...;\n"
                            "  -cms_mumps_interface direct|petsc: flexcms' own MUMPS calls or PETSc's MATSOLVERMUMPS;\n"
                            "  -factor_vertex_ordering 0|1: METIS ND of the mesh's vertex graph (default on 2+ ranks) or PORD),\n"
-                           "  -fixed_ (Craig-Bampton fixed-boundary EPS), -free_ (modal EPS), e.g. -fixed_eps_tol 1e-12.\n"
+                           "  -fixed_ (Craig-Bampton's fixed-boundary eigensolver), -free_ (modal, free-interface): the block\n"
+                           "  Lanczos, e.g. -fixed_block_tol 1e-10, or -fixed_eigensolver slepc with -fixed_eps_* options.\n"
                            "Exit codes: 0 ok, 1 internal error, 2 bad input, 3 numerical failure, 4 output not written.\n";
 
 static PetscBool cms_traceback = PETSC_FALSE;
