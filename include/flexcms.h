@@ -15,9 +15,9 @@
 /* Exit code for a PETSc error code. */
 int CmsExitCodeFromError(PetscErrorCode ierr);
 
-/* Before PetscInitialize (after MPI_Init): every -options_file / -options_file_yaml of argv
-   readable, YAML ones loadable, plain ones made of option lines; else CMS_EXIT_INPUT after one
-   message (printed by rank 0), else 0. */
+/* Before PetscInitialize (after MPI_Init; on rank 0, which reads them for PETSc): every
+   -options_file / -options_file_yaml of argv readable, YAML ones loadable, plain ones made of
+   option lines; else CMS_EXIT_INPUT after one message (printed if rank is 0), else 0. */
 int CmsCheckOptionsFiles(int argc, char **argv, int rank);
 
 /* ---------------------------------------------------------------------------------------

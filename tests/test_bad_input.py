@@ -192,13 +192,31 @@ def main():
         for name, args, code, needle in early:
             case(name, args, code, needle, tmp, out, early=True)
         cases += early
+        # good options files pass the check and are read: YAML by the suffix :yaml (not part of the
+        # file's name) and by -options_file_yaml, whatever the name; a plain file with comments
+        good_conf = os.path.join(tmp, "job.conf")
+        with open(good_conf, "w") as f:
+            f.write("cms:\n  method: modal\n  nmodes: 3\nfix: root\n")
+        good_plain = os.path.join(tmp, "job.txt")
+        with open(good_plain, "w") as f:
+            f.write("# a job\n-cms_method modal  # the method\n\n-cms_nmodes 3\n-fix root\n")
+        good = (("-options_file job.conf:yaml", ["-options_file", good_conf + ":yaml"]),
+                ("-options_file_yaml job.conf", ["-options_file_yaml", good_conf]),
+                ("-options_file job.txt (plain)", ["-options_file", good_plain]))
+        for what, extra in good:
+            rc, so, se = run(["-mesh", CANT] + MAT + extra, os.path.join(tmp, "g.h5"))
+            ok = rc == 0 and "raw basis 3 (3 normal)" in so
+            print(f"{'ok  ' if ok else 'FAIL'} {what}: read (exit {rc}, 3 normal modes from the file: {'raw basis 3 (3 normal)' in so})")
+            if not ok:
+                print("   stderr:", se.strip()[:500])
+                failures.append(what)
         # a misspelled option without -cms_strict_options is a warning, and the run succeeds
         rc, so, se = run(["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "2", "-cms_nmodse", "4"] + MAT, os.path.join(tmp, "w.h5"))
         ok = rc == 0 and "cms_nmodse" in se and "warning" in se
         print(f"{'ok  ' if ok else 'FAIL'} misspelled option warns: exit {rc}")
         if not ok:
             failures.append("misspelled option warning")
-    print(f"{len(cases) + 1 - len(failures)} passed, {len(failures)} failed")
+    print(f"{len(cases) + len(good) + 1 - len(failures)} passed, {len(failures)} failed")
     return 1 if failures else 0
 
 

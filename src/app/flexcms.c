@@ -232,14 +232,15 @@ int main(int argc, char **argv)
 
   MpiTransportDefaults();
   /* MPI first, so that the options files are checked before PETSc reads them (inside its
-     initialization, where an error is a traceback) and a bad one ends every rank cleanly */
+     initialization, where an error is a traceback) and a bad one ends every rank cleanly; PETSc
+     reads them on rank 0 only and broadcasts them, so rank 0 checks and tells the others */
   if (MPI_Init(&argc, &argv) != MPI_SUCCESS) return CMS_EXIT_INTERNAL;
   {
     int rank;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    code = CmsCheckOptionsFiles(argc, argv, rank);
+    code = rank ? 0 : CmsCheckOptionsFiles(argc, argv, rank);
+    MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD); /* after rank 0's message */
     if (code) {
-      MPI_Barrier(MPI_COMM_WORLD); /* the message is out before any rank exits */
       MPI_Finalize();
       return code;
     }

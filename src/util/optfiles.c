@@ -82,9 +82,17 @@ int CmsCheckOptionsFiles(int argc, char **argv, int rank)
     if (strcmp(opt, "-options_file") && strcmp(opt, "-options_file_yaml")) continue;
     if (i + 1 >= argc || argv[i + 1][0] == '-') snprintf(msg, sizeof(msg), "%s needs a file name", opt);
     else {
-      /* as PETSc decides: -options_file_yaml, or a name ending in .yaml or .yml */
-      yaml = !strcmp(opt, "-options_file_yaml") || EndsWith(argv[i + 1], ".yaml") || EndsWith(argv[i + 1], ".yml");
-      if (!CheckFile(opt, argv[i + 1], yaml, msg, sizeof(msg))) {
+      char path[4096];
+
+      /* as PETSc decides: -options_file_yaml, a name ending in .yaml or .yml, or one with the
+         suffix :yaml, which is not part of the file's name */
+      snprintf(path, sizeof(path), "%s", argv[i + 1]);
+      yaml = !strcmp(opt, "-options_file_yaml") || EndsWith(path, ".yaml") || EndsWith(path, ".yml");
+      if (EndsWith(path, ":yaml")) {
+        path[strlen(path) - 5] = 0;
+        yaml = 1;
+      }
+      if (!CheckFile(opt, path, yaml, msg, sizeof(msg))) {
         i++;
         continue;
       }
