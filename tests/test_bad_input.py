@@ -148,6 +148,9 @@ def main():
             ("point mass on a dependent node", ["-mesh", SPG, "-spider", "xmax", "-pointmass", "xmax_edge", "-pointmass_xmax_edge_m", "1", "-interface", "xmax"] + MAT, 2, 'point-mass group "xmax_edge"'),
             ("point mass without m", ["-mesh", BEAM, "-beams", "beam"] + SEC + ["-fix", "root", "-pointmass", "tip", "-cms_method", "modal"] + MAT, 2, "-pointmass_tip_m"),
             ("point inertia not positive", ["-mesh", BEAM, "-beams", "beam"] + SEC + ["-fix", "root", "-pointmass", "tip", "-pointmass_tip_m", "1", "-pointmass_tip_inertia", "1,1,-1,0,0,0", "-cms_method", "modal"] + MAT, 2, "positive semi-definite"),
+            # nearly incompressible: the automatic shift (scaled by the bulk modulus) lies far below the
+            # wanted eigenvalues and the eigensolver stalls; the message says so and names the remedy
+            ("nearly incompressible, automatic shift", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "3"] + MAT + ["-material_nu", "0.4999999"], 3, "the stiffest material sets the automatic shift (-cms_shift_rel), look for very stiff or nearly incompressible material"),
             ("output is a directory", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "2", "-output", tmp] + MAT, 2, f"-output {tmp} is a directory"),
             ("output directory missing", ["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "2", "-output", os.path.join(tmp, "no", "dir", "x.h5")] + MAT, 2, "no/dir"),
         ]
@@ -210,13 +213,20 @@ def main():
             if not ok:
                 print("   stderr:", se.strip()[:500])
                 failures.append(what)
+        # nu = 0.4995 runs, with a warning naming the material and the bulk-to-shear ratio (999.7)
+        rc, so, se = run(["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "3"] + MAT + ["-material_nu", "0.4995"], os.path.join(tmp, "nu.h5"))
+        ok = rc == 0 and 'warning: material of volume group "bar": Poisson ratio nu = 0.4995 is nearly incompressible (bulk modulus 1e+03 times' in se
+        print(f"{'ok  ' if ok else 'FAIL'} nearly incompressible material warns: exit {rc}")
+        if not ok:
+            print("   stderr:", se.strip()[:500])
+            failures.append("nearly incompressible warning")
         # a misspelled option without -cms_strict_options is a warning, and the run succeeds
         rc, so, se = run(["-mesh", CANT, "-fix", "root", "-cms_method", "modal", "-cms_nmodes", "2", "-cms_nmodse", "4"] + MAT, os.path.join(tmp, "w.h5"))
         ok = rc == 0 and "cms_nmodse" in se and "warning" in se
         print(f"{'ok  ' if ok else 'FAIL'} misspelled option warns: exit {rc}")
         if not ok:
             failures.append("misspelled option warning")
-    print(f"{len(cases) + len(good) + 1 - len(failures)} passed, {len(failures)} failed")
+    print(f"{len(cases) + len(good) + 2 - len(failures)} passed, {len(failures)} failed")
     return 1 if failures else 0
 
 

@@ -64,11 +64,22 @@ PetscErrorCode CmsMaterialsSetFromOptions(CmsModel model)
   PetscFunctionReturn(0);
 }
 
-/* Validate the materials that elements of this model actually use (used[m] nonzero). */
+/* Validate the materials that elements of this model actually use (used[m] nonzero; called on the
+   rank that reads the mesh). A nearly
+   incompressible one (nu >= 0.499: bulk modulus above 330 times the shear modulus) is a warning:
+   displacement elements lock, K becomes ill-conditioned with the ratio, and the automatic shift
+   of shifted problems, which scales with the stiffest material, moves far below the wanted
+   eigenvalues (README "Limitations"). */
 PetscErrorCode CmsMaterialsCheckUsed(CmsModel model, const PetscInt used[])
 {
   PetscFunctionBeginUser;
-  for (PetscInt m = 0; m < model->nmat; m++)
-    if (used[m]) PetscCall(CheckMaterial(&model->mat[m], model->mat_name[m]));
+  for (PetscInt m = 0; m < model->nmat; m++) {
+    if (!used[m]) continue;
+    PetscCall(CheckMaterial(&model->mat[m], model->mat_name[m]));
+    if (model->mat[m].nu >= 0.499) { /* on the rank that reads the mesh only: no collective here */
+      PetscReal nu = model->mat[m].nu;
+      PetscCall(PetscFPrintf(PETSC_COMM_SELF, PETSC_STDERR, "flexcms: warning: material of %s: Poisson ratio nu = %.10g is nearly incompressible (bulk modulus %.3g times the shear modulus): displacement elements lock and K is ill-conditioned; frequencies may be too high and the eigensolver may fail\n", model->mat_name[m], (double)nu, (double)(2 * (1 + nu) / (3 * (1 - 2 * nu)))));
+    }
+  }
   PetscFunctionReturn(0);
 }

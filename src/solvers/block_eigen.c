@@ -528,8 +528,16 @@ PetscErrorCode CmsEigenSolveBlock(CmsFactor *f, Mat B, PetscReal sigma, PetscInt
         break;
       }
       if (!(it < o.maxit)) {
+        PetscInt  last = PetscMin(nev, nr) - 1;
+        PetscReal lest = theta[last] > 0 ? sigma + 1 / theta[last] : 0; /* Ritz estimate of the last wanted eigenvalue */
+        char      hint[320] = "";
+
         failcode = PETSC_ERR_NOT_CONVERGED;
-        PetscCall(PetscSNPrintf(fail, sizeof(fail), "block eigensolver %s: only %" PetscInt_FMT " of %" PetscInt_FMT " modes converged in %" PetscInt_FMT " restarts (raise -%sblock_max_it, -%sblock_ncv or -%sblock_size)", prefix, nconv, nev, it, prefix, prefix, prefix));
+        /* a shift far below the wanted eigenvalues leaves them barely separated in S: the
+           automatic shift of a shifted problem scales with the stiffest material */
+        if (sigma != 0 && lest > 0 && PetscAbsReal(sigma) > 10 * lest)
+          PetscCall(PetscSNPrintf(hint, sizeof(hint), "; the shift sigma = %g is %.0f times the estimated eigenvalue %g of mode %" PetscInt_FMT ", which leaves the wanted modes barely separated: the stiffest material sets the automatic shift (-cms_shift_rel), look for very stiff or nearly incompressible material", (double)sigma, (double)(PetscAbsReal(sigma) / lest), (double)lest, last + 1));
+        PetscCall(PetscSNPrintf(fail, sizeof(fail), "block eigensolver %s: only %" PetscInt_FMT " of %" PetscInt_FMT " modes converged in %" PetscInt_FMT " restarts (raise -%sblock_max_it, -%sblock_ncv or -%sblock_size)%s", prefix, nconv, nev, it, prefix, prefix, prefix, hint));
         break;
       }
       if (nv + (nv - be) <= o.ncv) { /* room for another block */
