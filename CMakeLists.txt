@@ -8,6 +8,14 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_C_FLAGS_RELEASE "-O2")
 
+# -DFLEXCMS_SANITIZE=ON: AddressSanitizer and UndefinedBehaviorSanitizer in the program and the
+# tests (README "Tests"); a checking build, several times slower, not for production runs
+option(FLEXCMS_SANITIZE "build with -fsanitize=address,undefined" OFF)
+if(FLEXCMS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(MPI REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET PETSc)

@@ -65,6 +65,14 @@ def self_test(checks):
                 bool(CORRUPT.search("[0]PETSC ERROR: Memory [id=12(400)] at address 0x55 is corrupted (probably write past end of array)")))
 
 
+def sanitized(exe):
+    """True if exe links AddressSanitizer's runtime (valgrind cannot run such a binary)."""
+    try:
+        return "libasan" in subprocess.run(["ldd", exe], capture_output=True, text=True, timeout=60).stdout
+    except (OSError, subprocess.SubprocessError):
+        return False
+
+
 def run(args, tmp, extra, timeout=300, wrapper=()):
     cmd = list(wrapper) + [fr.executable()] + args + ["-cms_progress", "0", "-cms_summary", "0"] + extra
     t0 = time.time()
@@ -142,7 +150,9 @@ def main():
                 print(f"  {n:4d} {bytes_by_site[site]:8d}  {site[0]}() at {site[1]}:{site[2]}")
 
         vg = shutil.which("valgrind")
-        if vg and not args.no_valgrind:
+        if vg and sanitized(fr.executable()):
+            print("valgrind skipped: the binary is built with AddressSanitizer (-DFLEXCMS_SANITIZE=ON), which checks the same")
+        elif vg and not args.no_valgrind:
             wrap = [vg, "--error-exitcode=9", "--leak-check=no", "-q"]
             supp = "/usr/share/openmpi/openmpi-valgrind.supp"
             if os.path.exists(supp):

@@ -90,7 +90,7 @@ int main(int argc, char **argv)
   }
   /* error paths: collinear nodes, zero weights */
   {
-    PetscReal      xl[9] = {0, 0, 0, 1, 1, 1, 2, 2, 2}, wl[3] = {1, 2, 3}, w0[3] = {0, 0, 0}, xs[3] = {0, 0, 1};
+    PetscReal      xl[9] = {0, 0, 0, 1, 1, 1, 2, 2, 2}, wl[3] = {1, 2, 3}, w0[N] = {0}, xs[3] = {0, 0, 1};
     PetscErrorCode ierr;
     PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
     ierr = CmsElemRbe3Fit(3, xl, wl, xs, "line", Ainv, &wsum, &radius);
