@@ -11,8 +11,8 @@
    orthonormalization stage, 32-38 s, does not fit the test budget) (whole face of bdof_block_hex20): orthogonality;
 6. near-mechanism (two cubes joined by a thin ligament, ligament_tet10): 6 rigid modes, a low
    first elastic (torsion) mode against the torsion-spring estimate, nothing spurious.
-Known defects (see the report) are printed as NOTE lines and worked around with documented
-options so that the checks test the numerics, not the classification heuristics."""
+Every check runs flexcms' default classification of the rigid modes and its default eigensolver
+(the workarounds once needed for defects B1 and B3 are gone with them)."""
 import math
 import os
 import re
@@ -114,29 +114,19 @@ def test_contrast(c, np_):
     for ratio in (1e6, 1e9):
         mat = base + ["-material_alu_E", repr(2.1e11 / ratio)]
         modal = ["-cms_method", "modal", "-cms_nmodes", 14]
-        d = run(mat + modal, ranks=np_)
-        if d.attrs["/modes"]["rigid_modes"] != 6:
-            print(f"NOTE (known defect B1): ratio {ratio:.0e}, default -cms_rigid_tol: rigid_modes = "
-                  f"{d.attrs['/modes']['rigid_modes']}, kinds {d.kinds[:7]}, f = {d.freq[:7]}")
-        # Rigid modes sit at the round-off floor f ~ sqrt(u lambda_max(steel))/2pi ~ 1e-5 Hz, while
-        # the soft modes are ~ 0.05 Hz at ratio 1e9: a relative tolerance 1e-2 separates them.
-        work = ["-cms_rigid_tol", "1e-2"]
-        if ratio > 1e6:
-            # Known defect B3: at ratio 1e9 on 2 ranks the default Krylov-Schur subspace misses one
-            # member of the 6-fold zero eigenvalue (5 rigid modes, exit 0); a larger ncv finds all 6.
-            chk = run(mat + modal + work, ranks=2, quiet=True)
-            if chk.attrs["/modes"]["rigid_modes"] != 6:
-                print(f"NOTE (known defect B3): ratio {ratio:.0e}, 2 ranks, default eigensolver: rigid_modes = "
-                      f"{chk.attrs['/modes']['rigid_modes']}, f[:7] = {chk.freq[:7]}")
-            work += ["-free_eps_ncv", 60]
-        res = run(mat + modal + work, ranks=np_)
+        # The default classification (-cms_rigid_tol 1e-5 of f_max, or 1e-6 |sigma| in lambda): the
+        # rigid modes sit at the round-off floor f ~ sqrt(u lambda_max(steel))/2pi ~ 1e-5 Hz, the
+        # soft ones at ~ 0.05 Hz at ratio 1e9. (Once defects B1 and B3: a relative tolerance 1e-2
+        # and a larger Krylov-Schur subspace were needed to find 6 rigid modes; the geometric rigid
+        # modes are deflated now, and the default run is the one checked.)
+        res = run(mat + modal, ranks=np_)
         # The rigid modes' Rayleigh quotients are round-off u*lambda_max ~ E_steel while max(lambda)
         # ~ E_alu: the stiffness attribute grows with the contrast (measured 1.9e-11, 1.5e-8).
         basic(c, res, f"ratio {ratio:.0e}", 6, resid_tol=1e-5, ortho_k=1e-10 * ratio / 1e6,
               why_k="rigid-mode round-off u*lambda_max(steel) relative to max lambda ~ E_alu")
         fe = elastic(res)
         f7[ratio] = fe
-        o = run(mat + modal + work, ranks=other_ranks(np_))
+        o = run(mat + modal, ranks=other_ranks(np_))
         c.equal(f"ratio {ratio:.0e}: {other_ranks(np_)} ranks: rigid modes", o.attrs["/modes"]["rigid_modes"], 6)
         rel = float(np.max(np.abs(elastic(o)[:8] - fe[:8]) / fe[:8]))
         # round-off floor of the soft modes: u lambda_max(steel)/lambda_7 ~ 2e-16 * 1e8 / 0.12 = 2e-7 at ratio 1e9
@@ -179,13 +169,11 @@ def test_plates(c, np_):
         D = E * t**3 / (12 * (1 - NU**2))
         f11 = math.pi * math.sqrt(D / (RHO * t))  # omega_11 = 2 pi^2 / a^2 sqrt(D / rho h), a = 1
         args = ["-mesh", fr.mesh(f"plate{n}_hex20"), *fr.material(E, NU, RHO), "-fix", "sides:z", "-cms_method", "modal", "-cms_nmodes", 8]
-        d = run(args, ranks=np_)
-        if d.attrs["/modes"]["rigid_modes"] != 3:
-            print(f"NOTE (known defect B1): aspect {n}, default -cms_rigid_tol: rigid_modes = {d.attrs['/modes']['rigid_modes']}, "
-                  f"f[:3] = {d.freq[:3]}, kinds {d.kinds[:3]}, residuals {d['/modes/residual'][:3]}")
         # In-plane rigid motions (x, y, rz) are free; their round-off floor sqrt(u lambda_max)/2pi
-        # is 8e-3 Hz at t = 0.001 vs f11 = 4.9 Hz: tolerance 1e-2 of f_max separates them.
-        res = run(args + ["-cms_rigid_tol", "1e-2"], ranks=np_)
+        # is 8e-3 Hz at t = 0.001 vs f11 = 4.9 Hz (measured 5e-3 to 8e-3), above 1e-5 f_max: the
+        # default classification's absolute floor, 1e-6 |sigma| in lambda, must catch them (once
+        # defect B1: a relative tolerance 1e-2 was needed).
+        res = run(args, ranks=np_)
         # Full-model residual of a bending mode: round-off u*lambda_max/lambda ~ (a/t)^2 amplification
         basic(c, res, f"plate aspect {n}", 3, resid_tol=1e-6 if n == 100 else 1e-3, ortho_k=1e-9 if n == 100 else 1e-5,
               why_k="thin-plate conditioning lambda_max/lambda_1 ~ (a/t)^2 h^-2")
