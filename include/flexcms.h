@@ -463,6 +463,7 @@ PetscErrorCode CmsExclusiveScan(MPI_Comm comm, PetscInt n, PetscInt *start);
 void           CmsOptionName(const char name[], char out[], size_t len);
 PetscErrorCode CmsDenseLocalGram(Mat A, Mat B, PetscReal G[]);
 PetscErrorCode CmsGemm(const char ta[], PetscInt m, PetscInt n, PetscInt k, const PetscReal A[], PetscInt lda, const PetscReal B[], PetscInt ldb, PetscReal C[], PetscInt ldc);
+PetscErrorCode CmsDenseSymEig(PetscInt n, PetscReal A[], PetscReal w[]);
 PetscErrorCode CmsDenseAddProduct(Mat Y, PetscReal beta, PetscReal alpha, Mat A, const PetscReal G[]);
 PetscErrorCode CmsDenseProjectOut(Mat W, Mat P, Mat MP, PetscReal C[]);
 PetscErrorCode CmsDenseColumnsToVecs(Mat A, PetscInt k, Vec **v);
@@ -476,10 +477,10 @@ PetscErrorCode CmsReductionCreate_CC(CmsReduction red);
    Output
    --------------------------------------------------------------------------------------- */
 PetscErrorCode CmsOutputWrite(const char path[], CmsModel model, CmsReduction red, const CmsTimer *timer, PetscLogDouble t_total);
-/* Inertia invariants I1..I9 of the final modes (-invariants, -invariants_mass), written to /invariants. */
 typedef struct _n_CmsH5 *CmsH5;
+/* Inertia invariants I1..I9 of the final modes, written to /invariants: -invariants and
+   -invariants_mass, read before the run. */
 PetscErrorCode CmsInvariantsSetFromOptions(MPI_Comm comm);
-PetscErrorCode CmsInvariantsWrite(CmsH5 h5, CmsModel model, CmsReduction red);
 /* -output_nodes, -output_xdmf, -output_mbdyn (src/output/select.c): read before the run; the
    group names are checked against the mesh right after the set-up. */
 PetscErrorCode CmsOutputSetFromOptions(MPI_Comm comm);

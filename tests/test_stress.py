@@ -7,8 +7,8 @@
    first frequency against Kirchhoff plate theory;
 4. repeated eigenvalues (square cantilever, free cube): pairs found, M-orthogonal with the
    exported M, the degenerate subspaces stable across rank counts (principal angles);
-5. Craig-Bampton with 1023 boundary DOF (2208 measured by hand: the
-   orthonormalization stage, 32-38 s, does not fit the test budget) (whole face of bdof_block_hex20): orthogonality;
+5. Craig-Bampton with 1023 boundary DOF (whole face of bdof_block_hex20): orthogonality (2208
+   boundary DOF take 16 s on 2 ranks: bench/many_boundary.py, not the test budget);
 6. near-mechanism (two cubes joined by a thin ligament, ligament_tet10): 6 rigid modes, a low
    first elastic (torsion) mode against the torsion-spring estimate, nothing spurious.
 Every check runs flexcms' default classification of the rigid modes and its default eigensolver

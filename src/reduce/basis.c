@@ -110,6 +110,33 @@ PetscErrorCode CmsReductionAllocRaw(CmsReduction red, PetscInt nb, PetscInt nr)
   PetscFunctionReturn(0);
 }
 
+/* LAPACK's divide-and-conquer symmetric eigensolver (not in PETSc's BLAS/LAPACK list) */
+#define CmsLAPACKsyevd PETSCBLAS(syevd, SYEVD)
+BLAS_EXTERN void CmsLAPACKsyevd(const char *, const char *, const PetscBLASInt *, PetscReal *, const PetscBLASInt *, PetscReal *, PetscReal *, const PetscBLASInt *, PetscBLASInt *, const PetscBLASInt *, PetscBLASInt *);
+
+/* Symmetric eigen-decomposition A = U diag(w) U^T in place (U in A, w ascending), by LAPACK's
+   dsyevd: the divide-and-conquer tridiagonal solver works in matrix products, where dsyev's QR
+   sweeps (dlasr) apply one rotation at a time; at n = 1,000 it is several times faster, with
+   eigenvectors orthogonal to the same round-off (README "Performance"). */
+PetscErrorCode CmsDenseSymEig(PetscInt n, PetscReal A[], PetscReal w[])
+{
+  PetscBLASInt bn, lwork = -1, liwork = -1, info, iwq, *iwork;
+  PetscReal    wq, *work;
+
+  PetscFunctionBeginUser;
+  if (!n) PetscFunctionReturn(0);
+  PetscCall(PetscBLASIntCast(n, &bn));
+  PetscCallBLAS("LAPACKsyevd", CmsLAPACKsyevd("V", "U", &bn, A, &bn, w, &wq, &lwork, &iwq, &liwork, &info));
+  PetscCheck(info == 0, PETSC_COMM_SELF, PETSC_ERR_LIB, "LAPACK dsyevd workspace query failed (info %d)", (int)info);
+  PetscCall(PetscBLASIntCast((PetscInt)wq, &lwork));
+  liwork = iwq;
+  PetscCall(PetscMalloc2(lwork, &work, liwork, &iwork));
+  PetscCallBLAS("LAPACKsyevd", CmsLAPACKsyevd("V", "U", &bn, A, &bn, w, work, &lwork, iwork, &liwork, &info));
+  PetscCall(PetscFree2(work, iwork));
+  PetscCheck(info == 0, PETSC_COMM_SELF, PETSC_ERR_LIB, "LAPACK dsyevd failed (info %d) on a %" PetscInt_FMT " x %" PetscInt_FMT " matrix", (int)info, n, n);
+  PetscFunctionReturn(0);
+}
+
 /* C (m x n) = op(A) (m x k) * B (k x n), column-major, op(A) = A or A^T (ta = "N" or "T"). */
 PetscErrorCode CmsGemm(const char ta[], PetscInt m, PetscInt n, PetscInt k, const PetscReal A[], PetscInt lda, const PetscReal B[], PetscInt ldb, PetscReal C[], PetscInt ldc)
 {

@@ -6,25 +6,6 @@
 #include "flexcms.h"
 #include <petscblaslapack.h>
 
-/* Symmetric eigen-decomposition A = U diag(w) U^T in place (ascending w). */
-static PetscErrorCode DenseSymEig(PetscInt n, PetscReal A[], PetscReal w[])
-{
-  PetscBLASInt bn, lwork, info;
-  PetscReal   *work, wq;
-
-  PetscFunctionBeginUser;
-  if (!n) PetscFunctionReturn(0);
-  PetscCall(PetscBLASIntCast(n, &bn));
-  lwork = -1;
-  PetscCallBLAS("LAPACKsyev", LAPACKsyev_("V", "U", &bn, A, &bn, w, &wq, &lwork, &info));
-  lwork = (PetscBLASInt)wq;
-  PetscCall(PetscMalloc1(lwork, &work));
-  PetscCallBLAS("LAPACKsyev", LAPACKsyev_("V", "U", &bn, A, &bn, w, work, &lwork, &info));
-  PetscCall(PetscFree(work));
-  PetscCheck(info == 0, PETSC_COMM_SELF, PETSC_ERR_LIB, "LAPACK dsyev failed (info %d)", (int)info);
-  PetscFunctionReturn(0);
-}
-
 static PetscErrorCode AllocFinal(CmsReduction red, PetscInt nf)
 {
   PetscFunctionBeginUser;
@@ -106,7 +87,7 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
   }
   for (PetscInt j = 0; j < nr; j++)
     for (PetscInt i = 0; i < nr; i++) Ms[i + j * nr] = d[i] * red->Mhat[i + j * nr] * d[j];
-  PetscCall(DenseSymEig(nr, Ms, s));
+  PetscCall(CmsDenseSymEig(nr, Ms, s));
   for (PetscInt i = 0; i < nr; i++) smax = PetscMax(smax, s[i]);
   /* W = D U_k S_k^{-1/2} over the independent directions */
   for (PetscInt j = 0; j < nr; j++) {
@@ -133,7 +114,7 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
     PetscCall(CmsGemm("T", nf, nf, nr, W, nr, KW, nr, Kw, nf));
     for (PetscInt j = 0; j < nf; j++)
       for (PetscInt i = j + 1; i < nf; i++) Kw[i + j * nf] = Kw[j + i * nf] = 0.5 * (Kw[i + j * nf] + Kw[j + i * nf]);
-    PetscCall(DenseSymEig(nf, Kw, lam));
+    PetscCall(CmsDenseSymEig(nf, Kw, lam));
     PetscCall(PetscFree(red->Q));
     PetscCall(PetscMalloc1(nr * nf, &red->Q));
     PetscCall(CmsGemm("N", nr, nf, nf, W, nr, Kw, nf, red->Q, nr));
@@ -170,7 +151,7 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
     PetscCall(CmsMatMatMult(red->M, Phi1, MAT_INITIAL_MATRIX, &AP));
     PetscCall(CmsDenseLocalGram(Phi1, AP, G));
     PetscCall(MatDestroy(&AP));
-    PetscCall(DenseSymEig(nf, G, g));
+    PetscCall(CmsDenseSymEig(nf, G, g));
     for (PetscInt j = 0; j < nf; j++) {
       PetscCheck(g[j] > 0, red->comm, PETSC_ERR_NOT_CONVERGED, "orthonormalization: the basis lost its independence (Gram eigenvalue %g)", (double)g[j]);
       for (PetscInt i = 0; i < nf; i++) W2[i + j * nf] = G[i + j * nf] / PetscSqrtReal(g[j]);
@@ -184,7 +165,7 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
     PetscCall(MatDestroy(&AP));
     for (PetscInt j = 0; j < nf; j++)
       for (PetscInt i = j + 1; i < nf; i++) Kw[i + j * nf] = Kw[j + i * nf] = 0.5 * (Kw[i + j * nf] + Kw[j + i * nf]);
-    PetscCall(DenseSymEig(nf, Kw, lam));
+    PetscCall(CmsDenseSymEig(nf, Kw, lam));
     PetscCall(MatDestroy(&red->Phi));
     PetscCall(MatCreateDense(red->comm, m, PETSC_DECIDE, PETSC_DETERMINE, nf, NULL, &red->Phi));
     PetscCall(PetscObjectSetName((PetscObject)red->Phi, "modes"));

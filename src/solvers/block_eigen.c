@@ -29,18 +29,8 @@ static PetscReal StartValue(PetscInt i, PetscInt j)
 /* Symmetric eigen-decomposition in place (eigenvectors in A), eigenvalues descending. */
 static PetscErrorCode SymEigDesc(PetscInt n, PetscReal A[], PetscReal w[])
 {
-  PetscBLASInt bn, lwork = -1, info;
-  PetscReal    wq, *work;
-
   PetscFunctionBeginUser;
-  if (!n) PetscFunctionReturn(0);
-  PetscCall(PetscBLASIntCast(n, &bn));
-  PetscCallBLAS("LAPACKsyev", LAPACKsyev_("V", "U", &bn, A, &bn, w, &wq, &lwork, &info));
-  lwork = (PetscBLASInt)wq;
-  PetscCall(PetscMalloc1(lwork, &work));
-  PetscCallBLAS("LAPACKsyev", LAPACKsyev_("V", "U", &bn, A, &bn, w, work, &lwork, &info));
-  PetscCall(PetscFree(work));
-  PetscCheck(!info, PETSC_COMM_SELF, PETSC_ERR_LIB, "dsyev failed (%d)", (int)info);
+  PetscCall(CmsDenseSymEig(n, A, w));
   for (PetscInt j = 0; j < n / 2; j++) { /* ascending -> descending */
     PetscReal t = w[j];
     w[j]        = w[n - 1 - j];
