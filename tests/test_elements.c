@@ -227,6 +227,27 @@ static PetscErrorCode TestQuadrature(void)
         CHECK(PetscAbsReal(v - ex) <= quad_tol * ex, "triangle rule %d points: moment (%d,%d) = %.17g, exact %.17g", (int)r.n, (int)p, (int)q, (double)v, (double)ex);
       }
   }
+  /* Gauss-Legendre on [-1, 1]: n points integrate x^p exactly for p <= 2n - 1, and x^{2n} not
+     (the rule's degree is exactly 2n - 1); positive weights summing to 2; 5 points are refused */
+  for (PetscInt n = 1; n <= 4; n++) {
+    PetscReal x[4], w[4];
+    PetscCall(CmsQuadGaussLegendre(n, x, w));
+    for (PetscInt p = 0; p <= 2 * n; p++) {
+      PetscReal v = 0, ex = LineMoment(p);
+      for (PetscInt k = 0; k < n; k++) v += w[k] * PetscPowRealInt(x[k], p);
+      if (p < 2 * n) CHECK(PetscAbsReal(v - ex) <= quad_tol * 2, "Gauss-Legendre %d points: moment %d = %.17g, exact %.17g", (int)n, (int)p, (double)v, (double)ex);
+      else CHECK(PetscAbsReal(v - ex) > 1e-3 * ex, "Gauss-Legendre %d points: moment %d = %.17g is exact: not a %d-point Gauss rule", (int)n, (int)p, (double)v, (int)n);
+    }
+    for (PetscInt k = 0; k < n; k++) CHECK(w[k] > 0 && (k == 0 || x[k] > x[k - 1]), "Gauss-Legendre %d points: point %d not ascending or weight not positive", (int)n, (int)k);
+  }
+  {
+    PetscReal      x[5], w[5];
+    PetscErrorCode ierr;
+    PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+    ierr = CmsQuadGaussLegendre(5, x, w);
+    PetscCall(PetscPopErrorHandler());
+    CHECK(ierr == PETSC_ERR_ARG_OUTOFRANGE, "Gauss-Legendre with 5 points: error %d, expected PETSC_ERR_ARG_OUTOFRANGE", (int)ierr);
+  }
   /* hexahedron n^3 Gauss: per-direction degree 2n-1 */
   for (PetscInt n = 1; n <= 3; n++) {
     PetscCall(CmsQuadHex(n, &r));

@@ -50,6 +50,14 @@ def main():
         h = run(tmp, "cbf", ["-cms_method", "cb", "-interface", "end_a,end_b", "-cms_fmax", str(fmax)] + SP)
         nn = sum(k.decode() == "normal" for k in h["/reduced/kind"][()])
         check("cb fmax: fixed-boundary modes below fmax = independent count", h.attrs["sturm_count"] == nn == n_ref, f"Sturm {h.attrs['sturm_count']}, computed {nn}, independent {n_ref}")
+        # the same through PETSc's MUMPS interface (the Sturm count from MatGetInertia of its factor)
+        hp = run(tmp, "cbf_petsc", ["-cms_method", "cb", "-interface", "end_a,end_b", "-cms_fmax", str(fmax), "-cms_mumps_interface", "petsc"] + SP)
+        np_ = sum(k.decode() == "normal" for k in hp["/reduced/kind"][()])
+        fa, fb = h["/modes/frequency"][()], hp["/modes/frequency"][()]
+        el = fa > 1e-3 * fa.max()  # the rigid modes are round-off
+        d = float(np.max(np.abs(fb[el] / fa[el] - 1))) if len(fa) == len(fb) else float("inf")
+        check("cb fmax, PETSc's MUMPS interface: Sturm count = independent count, same frequencies", hp.attrs["sturm_count"] == np_ == n_ref and d < 1e-9,
+              f"Sturm {hp.attrs['sturm_count']}, computed {np_}, independent {n_ref}, max rel. frequency diff {d:.1e}")
         # Craig-Chang: elastic free-interface modes below fmax (Sturm count includes the 6 rigid)
         fmax = 2500.0
         h = run(tmp, "ccf", ["-cms_method", "cc", "-interface", "end_a,end_b", "-cms_fmax", str(fmax)] + SP)

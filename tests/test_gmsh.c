@@ -796,6 +796,7 @@ static PetscErrorCode TestMalformedAscii(void)
   PetscCall(Mutate("stray_end", "$Periodic\n0\n$EndPeriodic\n", "$EndPeriodic\n", NULL, NULL, PETSC_ERR_FILE_UNEXPECTED, NULL));
   PetscCall(Mutate("partitioned", "$Nodes\n", "$PartitionedEntities\n2\n0\n$EndPartitionedEntities\n$Nodes\n", NULL, NULL, PETSC_ERR_USER_INPUT, "PartitionedEntities"));
   PetscCall(Mutate("duplicate_nodes_section", "$Elements\n", "$Nodes\n0 0 0 0\n$EndNodes\n$Elements\n", NULL, NULL, PETSC_ERR_FILE_UNEXPECTED, "duplicate"));
+  PetscCall(Mutate("duplicate_format_section", "$Elements\n", "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Elements\n", NULL, NULL, PETSC_ERR_FILE_UNEXPECTED, "duplicate $MeshFormat"));
   PetscCall(Mutate("no_solid", "3 1 4 2\n1 100 30 40 3\n2 30 40 3 7\n", "", "3 5 1 20", "2 3 1 20", PETSC_ERR_USER_INPUT, "no solid"));
   PetscCall(Mutate("no_elements", "$Elements\n3 5 1 20\n0 1 15 1\n20 100\n2 1 2 2\n5 100 30 40\n6 30 40 5000000\n3 1 4 2\n1 100 30 40 3\n2 30 40 3 7\n$EndElements\n", "", NULL, NULL, PETSC_ERR_FILE_UNEXPECTED, "no $Elements"));
   PetscCall(Mutate("not_gmsh", "$MeshFormat\n", "$Mesh\n", NULL, NULL, PETSC_ERR_FILE_UNEXPECTED, "$MeshFormat"));

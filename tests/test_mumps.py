@@ -233,6 +233,10 @@ def main():
     s = fr.run([*CASES["cb, 2 RBE2 spiders"], "-fixed_eigensolver", "slepc"], ranks=2, quiet=True)
     c.less("SLEPc eigensolver through the direct interface, 2 ranks: eigenvalues vs block", eigen_diff(eigenvalues(ref), eigenvalues(s)), 1e-9,
            "two eigensolvers on one operator (tolerances 1e-8/1e-10 on residuals; eigenvalues to their square)")
+    s = fr.run([*CASES["cb, 2 RBE2 spiders"], "-fixed_eigensolver", "slepc", "-cms_mumps_interface", "petsc"], ranks=2, quiet=True)
+    c.less("SLEPc eigensolver through PETSc's interface (its factor checked unchanged by EPSSolve), 2 ranks: eigenvalues vs block",
+           eigen_diff(eigenvalues(ref), eigenvalues(s)), 1e-9, "as above")
+    c.equal("SLEPc through PETSc's interface: one numeric factorization", s.attrs["/timing"]["numeric_factorizations"], 1)
 
     bad = fr.run([*CASES["cb, 2 RBE2 spiders"], "-factor_mat_mumps_icntl_18", 0], ranks=2, quiet=True, expect_rc=None)
     c.equal("-factor_mat_mumps_icntl_18 (set by the interface): exit code", bad.rc, 2)

@@ -8,7 +8,8 @@
     orthonormal bases of both groups equal to 1 (cosines of the principal angles);
   - the raw reduced matrices: /reduced/stiffness and /reduced/mass with the constraint rows and
     columns permuted to (node id, component) order (via /reduced/boundary_dof), entry by entry,
-    and the eigenvalues of /reduced/stiffness."""
+    and the eigenvalues of /reduced/stiffness.
+Also 2 ranks with -cms_node_order input (the mesh file's node order inside each rank) against 1 rank."""
 import flexcms_run as fr  # first: it switches to an interpreter with h5py/numpy if needed
 import numpy as np
 
@@ -137,6 +138,9 @@ def main():
         c.equal(f"{name}: ranks attribute", [runs[n].attrs["/"]["ranks"] for n in RANKS], list(RANKS))
         for n in RANKS[1:]:
             compare(c, f"{name}, 1 vs {n} ranks", base, runs[n], base.attrs["/"]["boundary_dofs"])
+        # the numbering inside a rank: the mesh file's node order instead of breadth-first
+        inp = fr.run(args + ["-cms_node_order", "input"], ranks=2)
+        compare(c, f"{name}, 1 rank vs 2 ranks with -cms_node_order input", base, inp, base.attrs["/"]["boundary_dofs"])
     c.finish()
 
 

@@ -167,6 +167,13 @@ def main():
     c.true("lean = full: /modes/enabled", np.array_equal(lean["/modes/enabled"], full["/modes/enabled"]))
     none = fr.run(CB + ["-invariants", "none", "-output_shapes", "0"], ranks=np_)
     c.true("-invariants none: no /invariants group", not any(k.startswith("/invariants") for k in list(none.data) + list(none.attrs)))
+    # the keywords: Adams' partial coupling (no I5, I8, I9) and the rigid-body inertia only; the
+    # values those runs write equal the full run's
+    for word, want in (("partial", (1, 2, 3, 4, 6, 7)), ("rigid", (1, 2, 7))):
+        kw = fr.run(CB + ["-invariants", word, "-output_shapes", "0"], ranks=np_)
+        inv = sorted(k for k in kw.data if k.startswith("/invariants/"))
+        c.equal(f"-invariants {word}: the invariants written", inv, sorted(f"/invariants/I{i}" for i in want))
+        c.less(f"-invariants {word} = full: the written values", max(rel(kw[k], full[k]) for k in inv), SAME_RTOL)
     c.finish()
 
 

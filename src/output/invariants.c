@@ -487,13 +487,6 @@ PetscErrorCode CmsInvariantsSetFromOptions(MPI_Comm comm)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode CmsInvariantsWrite(CmsH5 h5, CmsModel model, CmsReduction red)
-{
-  PetscFunctionBeginUser;
-  PetscCall(CmsInvariantsCompute(h5, model, red, NULL));
-  PetscFunctionReturn(0);
-}
-
 /* Compute and write the selected invariants; keep I1, I2, I7, I3, I4 in vals (may be NULL). */
 PetscErrorCode CmsInvariantsCompute(CmsH5 h5, CmsModel model, CmsReduction red, CmsInvariantValues *vals)
 {
