@@ -94,7 +94,13 @@ def main():
     ap.add_argument("--work", default=None, help="work directory (default: exudyn_bench/ next to the executable)")
     ap.add_argument("--results", default=os.path.join(HERE, "results"))
     ap.add_argument("--tag", default="", help="suffix of the result files (exudyn<tag>.json/.md)")
+    ap.add_argument("--exudyn-threads", type=int, default=1,
+                    help="BLAS/OpenMP threads of this process, which runs Exudyn (default 1, as flexcms' ranks; 2 uses both cores)")
     a = ap.parse_args()
+    # Exudyn runs in this process: its BLAS threads are set here, before numpy loads OpenBLAS (the
+    # environment of the flexcms runs below does not reach it)
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"):
+        os.environ[var] = str(a.exudyn_threads)
 
     import numpy as np
     import h5py
@@ -110,8 +116,7 @@ def main():
     work = os.path.abspath(a.work or os.path.join(os.path.dirname(flexcms), "exudyn_bench"))
     os.makedirs(work, exist_ok=True)
     msh = os.path.abspath(a.mesh) if a.mesh else mesh_from_geo(a.geo, work)
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    env.setdefault("OPENBLAS_NUM_THREADS", "1")
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
     mpi = ["mpiexec", "-n", str(a.np)] + (["--oversubscribe"] if a.np > (os.cpu_count() or 1) else [])
     load0 = os.getloadavg()
 
@@ -182,7 +187,7 @@ def main():
         "fixed_boundary_hz": {"flexcms": f_fb_flex.tolist(), "exudyn": f_fb_exu.tolist(), "max_rel_diff": float(d_fb.max())},
         "elastic_hz": {"flexcms": f_flex.tolist(), "exudyn": f_exu.tolist(), "max_rel_diff": float(d_el.max())},
         "loadavg_before": load0, "loadavg_after": load1, "host": platform.node(), "cpus": os.cpu_count(),
-        "openblas_threads": env.get("OPENBLAS_NUM_THREADS"), "date": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
+        "openblas_threads": env.get("OPENBLAS_NUM_THREADS"), "exudyn_blas_threads": a.exudyn_threads, "date": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
         "flexcms_summary": summary,
     }
     os.makedirs(a.results, exist_ok=True)
@@ -192,7 +197,8 @@ def main():
         f"# flexcms vs Exudyn {exudyn.__version__} Hurty-Craig-Bampton (`bench/exudyn_hcb.py`)", "",
         f"Mesh `{os.path.basename(msh)}`: {n} nodes, {K.shape[0]} DOF (tet10); steel, free, RBE2 interfaces on end_a "
         f"({len(bnd[0])} nodes) and end_b ({len(bnd[1])} nodes), {a.nmodes} fixed-boundary modes. {res['date']}, "
-        f"{os.cpu_count()} cores, load average {load0[0]:.1f} before, {load1[0]:.1f} after; OPENBLAS_NUM_THREADS={res['openblas_threads']}.", "",
+        f"{os.cpu_count()} cores, load average {load0[0]:.1f} before, {load1[0]:.1f} after; BLAS threads: {res['openblas_threads']} per flexcms rank, "
+        f"{a.exudyn_threads} for Exudyn.", "",
         "| | wall time [s] |", "|---|---|",
         f"| flexcms end to end, `mpiexec -n {a.np}` (process start to exit; median of {len(walls)}: {', '.join('%.2f' % w for w in walls)}) | {t_flex:.2f} |",
         f"| Exudyn `ComputeHurtyCraigBamptonModes` (RBE2, sparse: SuperLU + ARPACK; 1 process) | {t_exu:.2f} |",
