@@ -109,6 +109,49 @@ int main(int argc, char **argv)
       PetscCall(CmsReductionDestroy(&red));
     }
   }
+  /* a dependent raw basis: [T, T e_1 + T e_2 + eps e_dof0] (constraint mode plus fixed-boundary
+     mode as a third column, exactly (eps = 0) or up to 1e-9, far below -cms_dependent_tol 1e-10 in
+     the scaled reduced mass' eigenvalues ~ eps^2) makes Mhat singular; the orthonormalization must
+     remove exactly one direction and return the eigenvalues of the independent basis [T] (to
+     round-off, or to O(eps) for the perturbed column) */
+  for (PetscInt c = 0; c < 2; c++) {
+    const PetscReal    eps = c ? 1e-9 : 0.0, tol = c ? 1e-7 : 1e-12;
+    CmsReduction       ref;
+    Mat                T3;
+    const PetscScalar *t;
+    PetscScalar       *t3;
+    PetscInt           m, lda, rs;
+
+    PetscCall(Reduce(K, M, 1, PETSC_TRUE, &ref));
+    PetscCall(Reduce(K, M, 1, PETSC_FALSE, &red));
+    PetscCall(MatGetLocalSize(red->T, &m, NULL));
+    PetscCall(MatGetOwnershipRange(red->T, &rs, NULL));
+    PetscCall(MatDenseGetLDA(red->T, &lda));
+    PetscCall(MatCreateDense(PETSC_COMM_WORLD, m, PETSC_DECIDE, PETSC_DETERMINE, 3, NULL, &T3));
+    PetscCall(MatDenseGetArrayRead(red->T, &t));
+    PetscCall(MatDenseGetArrayWrite(T3, &t3));
+    for (PetscInt i = 0; i < m; i++) {
+      t3[i]         = t[i];
+      t3[i + m]     = t[i + lda];
+      t3[i + 2 * m] = t[i] + t[i + lda] + (rs + i == 0 ? eps : 0.0);
+    }
+    PetscCall(MatDenseRestoreArrayWrite(T3, &t3));
+    PetscCall(MatDenseRestoreArrayRead(red->T, &t));
+    PetscCall(MatAssemblyBegin(T3, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(T3, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatDestroy(&red->T));
+    red->T = T3;
+    PetscCall(CmsReductionAllocRaw(red, 1, 3));
+    PetscCall(CmsReductionProject(red));
+    PetscCall(CmsReductionOrthonormalize(red));
+    CHECK(red->ndependent == 1 && red->nf == 2, "dependent raw basis (eps %g): %d direction(s) removed, %d final modes (expected 1, 2)\n", (double)eps, (int)red->ndependent, (int)red->nf);
+    for (PetscInt k = 0; k < PetscMin(red->nf, ref->nf); k++)
+      CHECK(PetscAbsReal(red->lambda[k] - ref->lambda[k]) < tol * ref->lambda[ref->nf - 1], "dependent raw basis (eps %g): lambda_%d = %.15g, independent basis %.15g\n", (double)eps, (int)k, (double)red->lambda[k], (double)ref->lambda[k]);
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "dependent raw basis (eps %g): %d direction removed, lambda %.15f %.15f (independent basis %.15f %.15f)\n", (double)eps, (int)red->ndependent,
+                          (double)red->lambda[0], (double)red->lambda[PetscMin(1, red->nf - 1)], (double)ref->lambda[0], (double)ref->lambda[1]));
+    PetscCall(CmsReductionDestroy(&red));
+    PetscCall(CmsReductionDestroy(&ref));
+  }
   PetscCall(MatDestroy(&K));
   PetscCall(MatDestroy(&M));
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s (%d failures)\n", nfail ? "FAILED" : "PASSED", (int)nfail));
