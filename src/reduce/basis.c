@@ -35,7 +35,8 @@ PetscErrorCode CmsDenseLocalGram(Mat A, Mat B, PetscReal G[])
   PetscFunctionReturn(0);
 }
 
-static void Symmetrize(PetscInt n, PetscReal A[])
+/* A <- (A + A^T) / 2 in place (n x n, column-major, leading dimension n). */
+void CmsDenseSymmetrize(PetscInt n, PetscReal A[])
 {
   for (PetscInt j = 0; j < n; j++)
     for (PetscInt i = j + 1; i < n; i++) {
@@ -58,8 +59,8 @@ PetscErrorCode CmsReductionProject(CmsReduction red)
   PetscCall(CmsMatMatMult(red->M, red->T, MAT_INITIAL_MATRIX, &MT));
   PetscCall(CmsDenseLocalGram(red->T, KT, red->Khat));
   PetscCall(CmsDenseLocalGram(red->T, MT, red->Mhat));
-  Symmetrize(nr, red->Khat);
-  Symmetrize(nr, red->Mhat);
+  CmsDenseSymmetrize(nr, red->Khat);
+  CmsDenseSymmetrize(nr, red->Mhat);
   PetscCall(MatDestroy(&KT));
   PetscCall(MatDestroy(&MT));
   PetscFunctionReturn(0);

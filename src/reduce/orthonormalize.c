@@ -112,8 +112,7 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
     PetscCall(CmsGemm("N", nr, nf, nr, red->Khat, nr, W, nr, KW, nr));
     PetscCall(PetscMalloc1(nf * nf, &Kw));
     PetscCall(CmsGemm("T", nf, nf, nr, W, nr, KW, nr, Kw, nf));
-    for (PetscInt j = 0; j < nf; j++)
-      for (PetscInt i = j + 1; i < nf; i++) Kw[i + j * nf] = Kw[j + i * nf] = 0.5 * (Kw[i + j * nf] + Kw[j + i * nf]);
+    CmsDenseSymmetrize(nf, Kw);
     PetscCall(CmsDenseSymEig(nf, Kw, lam));
     PetscCall(PetscFree(red->Q));
     PetscCall(PetscMalloc1(nr * nf, &red->Q));
@@ -163,8 +162,7 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
     PetscCall(PetscMalloc1(nf * nf, &Kw));
     PetscCall(CmsDenseLocalGram(Phi2, AP, Kw));
     PetscCall(MatDestroy(&AP));
-    for (PetscInt j = 0; j < nf; j++)
-      for (PetscInt i = j + 1; i < nf; i++) Kw[i + j * nf] = Kw[j + i * nf] = 0.5 * (Kw[i + j * nf] + Kw[j + i * nf]);
+    CmsDenseSymmetrize(nf, Kw);
     PetscCall(CmsDenseSymEig(nf, Kw, lam));
     PetscCall(MatDestroy(&red->Phi));
     PetscCall(MatCreateDense(red->comm, m, PETSC_DECIDE, PETSC_DETERMINE, nf, NULL, &red->Phi));

@@ -118,8 +118,7 @@ static PetscErrorCode SVQB(Mat W, Mat MW, Mat Z, PetscReal drop, PetscReal ref, 
   PetscCall(MatGetSize(W, NULL, &m));
   PetscCall(PetscMalloc3(m * m, &G, m, &s, m * m, &U));
   PetscCall(CmsDenseLocalGram(W, MW, G));
-  for (PetscInt j = 0; j < m; j++)
-    for (PetscInt i = j + 1; i < m; i++) G[i + j * m] = G[j + i * m] = 0.5 * (G[i + j * m] + G[j + i * m]);
+  CmsDenseSymmetrize(m, G);
   PetscCall(SymEigDesc(m, G, s));
   PetscCall(PetscArrayzero(U, m * m));
   for (PetscInt j = 0; j < m; j++)
@@ -242,11 +241,8 @@ static PetscErrorCode RitzFinish(CmsFactor *f, PetscReal sigma, Mat X, Mat MX, c
   PetscCall(CmsMatMatMult(f->A, X, MAT_INITIAL_MATRIX, &AX));
   PetscCall(CmsDenseLocalGram(X, MX, Gm));
   PetscCall(CmsDenseLocalGram(X, AX, Ga));
-  for (PetscInt j = 0; j < nev; j++)
-    for (PetscInt i = j + 1; i < nev; i++) {
-      Gm[i + j * nev] = Gm[j + i * nev] = 0.5 * (Gm[i + j * nev] + Gm[j + i * nev]);
-      Ga[i + j * nev] = Ga[j + i * nev] = 0.5 * (Ga[i + j * nev] + Ga[j + i * nev]);
-    }
+  CmsDenseSymmetrize(nev, Gm);
+  CmsDenseSymmetrize(nev, Ga);
   PetscCall(PetscBLASIntCast(nev, &bn));
   PetscCallBLAS("LAPACKsygv", LAPACKsygv_(&one, "V", "U", &bn, Ga, &bn, Gm, &bn, mu, &wq, &lwork, &info));
   lwork = (PetscBLASInt)wq;
