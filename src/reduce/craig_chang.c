@@ -57,7 +57,10 @@ PetscErrorCode CmsReductionRigidModes(CmsReduction red, Mat *Phir, PetscInt *nri
   {
     PetscBLASInt bk = (PetscBLASInt)k, lwork = 36, info;
     PetscReal    work[36];
-    if (k) LAPACKsyev_("V", "U", &bk, Kr, &bk, mu, work, &lwork, &info);
+    if (k) {
+      LAPACKsyev_("V", "U", &bk, Kr, &bk, mu, work, &lwork, &info);
+      PetscCheck(!info, PETSC_COMM_SELF, PETSC_ERR_LIB, "dsyev failed on the rigid motions' stiffness (info %d)", (int)info);
+    }
   }
   /* ||K Rt v|| for each eigenvector v of Rt^T K Rt (||Rt v||_M = 1; ||Rt v||_2 measured too) */
   PetscCall(PetscCalloc1(2 * PetscMax(k, 1), &acc));
