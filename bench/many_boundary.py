@@ -18,7 +18,6 @@ flexcms' summary; writes bench/results/many_boundary<tag>.md and .json.
 import argparse
 import json
 import os
-import re
 import shutil
 import subprocess
 import sys
@@ -34,21 +33,14 @@ STAGES = ["constraint modes", "eigensolve", "projection", "orthonormalization", 
 
 
 def block_mesh(n, work):
-    """The block with n x n elements in the plane (gmsh from the committed .geo)."""
-    geo = os.path.join(ROOT, "meshes", "bdof_block_hex20.geo")
+    """The block with n x n elements in the plane (gmsh -setnumber n on the committed .geo)."""
     if n == 10:
         return os.path.join(ROOT, "meshes", "bdof_block_hex20.msh")
     msh = os.path.join(work, f"bdof_block_hex20_n{n}.msh")
-    if os.path.exists(msh):
-        return msh
-    text = open(geo).read()
-    text, k = re.subn(r"(Extrude \{(?:1, 0, 0|0, 1, 0)\} \{ \w+\{\w+\[?\d?\]?\}; Layers\{)10(\})", rf"\g<1>{n}\g<2>", text)
-    if k != 2:
-        sys.exit("many_boundary.py: the .geo no longer has the two in-plane Layers{10} this script changes")
-    src = os.path.join(work, f"bdof_block_hex20_n{n}.geo")
-    open(src, "w").write(text)
-    gmsh = shutil.which("gmsh") or sys.exit("many_boundary.py: gmsh not found")
-    subprocess.run([gmsh, "-3", "-format", "msh41", src, "-o", msh], check=True, capture_output=True)
+    if not os.path.exists(msh):
+        gmsh = shutil.which("gmsh") or sys.exit("many_boundary.py: gmsh not found")
+        subprocess.run([gmsh, "-3", "-format", "msh41", "-setnumber", "n", str(n), os.path.join(ROOT, "meshes", "bdof_block_hex20.geo"), "-o", msh],
+                       check=True, capture_output=True)
     return msh
 
 
