@@ -45,7 +45,7 @@ def one_run(runner, exe, msh, args, label, r):
     s = methods.parse_summary(text)
     s["wall"] = wall
     s["rss_kb"] = [int(x) for x in re.findall(r"flexcms-peak-rss-kb (\d+)", text)]
-    freq, kind = methods.read_modes(out)
+    freq, kind, _ = methods.read_modes(out)
     s["elastic_hz"] = sorted(f for f, k in zip(freq, kind) if k != "rigid")
     os.remove(out)
     if log:

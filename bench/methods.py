@@ -114,9 +114,12 @@ def parse_summary(text):
     m = re.search(r"factorization work: ([\d.eE+-]+) flops, ([\d.eE+-]+) on the busiest", text)
     if m:  # MUMPS' statistics
         r["factor_flops"], r["factor_flops_busiest"] = float(m.group(1)), float(m.group(2))
-    m = re.search(r"DOF: (\d+) free, (\d+) fixed, (\d+) boundary; raw basis (\d+).*final (\d+) modes", text)
+    m = re.search(r"DOF: (\d+) free, (\d+) fixed, (\d+) boundary", text)
     if m:
-        r["dof_free"], r["dof_fixed"], r["dof_boundary"], r["raw_basis"], r["final_modes"] = (int(g) for g in m.groups())
+        r["dof_free"], r["dof_fixed"], r["dof_boundary"] = (int(g) for g in m.groups())
+    m = re.search(r"raw basis (\d+).*final (\d+) modes", text)
+    if m:
+        r["raw_basis"], r["final_modes"] = (int(g) for g in m.groups())
     m = re.search(r"rigid modes (\d+), dependent removed (\d+)", text)
     if m:
         r["rigid_modes"], r["dependent_removed"] = int(m.group(1)), int(m.group(2))

@@ -101,7 +101,7 @@ class PerfRunner(methods.Runner):
 
 
 def frequencies(path):
-    freq, kind = methods.read_modes(path)
+    freq, kind, _ = methods.read_modes(path)
     return sorted(f for f, k in zip(freq, kind) if k != "rigid")
 
 
