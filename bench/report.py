@@ -75,11 +75,18 @@ def events_split(row):
     return sorted(((k, v) for k, v in ev.items() if v), key=lambda kv: -kv[1])
 
 
-def perf_section(d, out_dir, large=False):
+PARTS = {"perf": ("Craig-Bampton benchmark", "free steel bar with RBE2 spiders on both end faces"),
+         "perf_large": ("Craig-Bampton at 10^6 DOF", "free steel bar with RBE2 spiders on both end faces"),
+         "shells": ("Craig-Bampton of a shell model", "free steel tube of flat 4-node shells (6 DOF per node, wall 2 mm) with RBE2 "
+                    "spiders on both end circles")}
+
+
+def perf_section(d, out_dir, kind="perf"):
     runs = [r for r in d["runs"] if "stages" in r]
     m = d["meta"]
-    L = [f"## {'Craig-Bampton at 10^6 DOF' if large else 'Craig-Bampton benchmark'}", ""]
-    L.append(f"`{m['mesh']}`: {m.get('dof')} free DOF, free steel bar with RBE2 spiders on both end faces as the interface "
+    title, part = PARTS[kind]
+    L = [f"## {title}", ""]
+    L.append(f"`{m['mesh']}`: {m.get('dof')} free DOF, {part} as the interface "
              f"(12 boundary DOF), 20 fixed-boundary modes, orthonormalized, written to HDF5; medians of {m.get('repeats')} run(s)"
              f"{', interleaved' if m.get('interleave') else ''}; one BLAS thread per rank.")
     L.append("")
@@ -257,11 +264,38 @@ def at_a_glance(results):
     return out
 
 
-SECTIONS = [("perf", lambda d, o: perf_section(d, o)), ("perf_large", lambda d, o: perf_section(d, o, large=True)),
+def scaling_section(d, out_dir):
+    m = d["meta"]
+    runs = [r for r in d["runs"] if "error" not in r]
+    L = ["## Cost against model size", "",
+         f"`{m['mesh']}` meshed at h = {', '.join(f'{h:g}' for h in m['h'])}, every method on {m['np']} ranks (cb and cc: 20 modes, "
+         f"the two RBE2 spiders as the interface; modal: 26 with the 6 rigid); medians of {m['repeats']} run(s), the methods "
+         "interleaved per size. Exponents p: least-squares fits of c n^p over the sizes, n the free DOF.", ""]
+    L += provenance_lines(d, out_dir)
+    png = os.path.splitext(d["_path"])[0] + ".png"
+    if os.path.exists(png):
+        L += [f"![cost against model size]({os.path.relpath(png, out_dir)})", ""]
+    L += ["| free DOF | method | wall [s] | factorization [s] | flops | peak RSS / rank [MB] | largest stages (share of flexcms' total) |",
+          "|---|---|---|---|---|---|---|"]
+    for r in runs:
+        split, _ = stage_split(r)
+        L.append(f"| {r['dof_free']} | {r['method']} | {f2(r['wall'])} | {f2(r['factorization'])} | {f2(r.get('flops'), '{:.3g}')} | "
+                 f"{f2(r.get('rss_mb'), '{:.0f}')} | {', '.join(f'{k} {sh}' for k, _, sh in split[:2])} |")
+    L.append("")
+    fits = m.get("fits", {})
+    if fits:
+        L += ["| method | p (wall) | p (factorization time) | p (flops) | p (peak RSS) |", "|---|---|---|---|---|"]
+        L += [f"| {k} | {f2(v.get('wall'))} | {f2(v.get('factorization'))} | {f2(v.get('flops'))} | {f2(v.get('rss_mb'))} |" for k, v in fits.items()]
+        L.append("")
+    return L
+
+
+SECTIONS = [("perf", lambda d, o: perf_section(d, o)), ("perf_large", lambda d, o: perf_section(d, o, "perf_large")),
+            ("shells", lambda d, o: perf_section(d, o, "shells")), ("scaling", scaling_section),
             ("ab", ab_section), ("exudyn", exudyn_section), ("many_boundary", many_boundary_section), ("methods", methods_section),
             ("accuracy", lambda d, o: accuracy_section(d, o, "RBE2")), ("accuracy_rbe3", lambda d, o: accuracy_section(d, o, "RBE3")),
             ("lean", lean_section), ("orderings", orderings_section)]
-SCRIPT = {"perf": "bench/perf.py", "perf_large": "bench/perf.py --large", "ab": "bench/ab.py OLD NEW", "exudyn": "bench/exudyn_hcb.py",
+SCRIPT = {"perf": "bench/perf.py", "perf_large": "bench/perf.py --large", "shells": "bench/shells.py", "scaling": "bench/scaling.py", "ab": "bench/ab.py OLD NEW", "exudyn": "bench/exudyn_hcb.py",
           "many_boundary": "bench/many_boundary.py", "methods": "bench/methods.py", "accuracy": "bench/accuracy.py",
           "accuracy_rbe3": "bench/accuracy.py --spider rbe3", "lean": "bench/lean.py", "orderings": "bench/run_bench.py"}
 
