@@ -218,6 +218,29 @@ def accuracy_section(d, out_dir, kind):
     return L
 
 
+def system_section(d, out_dir):
+    m = d["meta"]
+    L = ["## The reduced body inside an assembly", ""]
+    L.append(f"What the multibody code computes: the reduced bar (`{m['mesh']}`, {m['free_dofs']} equations, RBE2 spiders on both ends; enabled "
+             f"modes and the rigid-body motion, as loaded from `/modes/*`) attached to ground springs on both attachment points (k N/m, "
+             f"k L² N·m/rad), to point masses ({', '.join(f'{x:g}' for x in m['mass_ratios'])} times its mass, rotary inertia m (L/10)²) or to a "
+             f"second bar (a chain joined rigidly at one end), against the full model of the same system. Largest relative error of the "
+             f"first {m['k']} system frequencies (after the 6 zero ones of a free system); the shapes' 1 − MAC at the attachment points and "
+             "every run are in the result file.")
+    L.append("")
+    L += provenance_lines(d, out_dir)
+    if d.get("plot") and os.path.exists(os.path.join(os.path.dirname(d["_path"]), d["plot"])):
+        L += [f"![system error against run time]({os.path.relpath(os.path.join(os.path.dirname(d['_path']), d['plot']), out_dir)})", ""]
+    L += ["| case | modes used | total [s] | " + " | ".join(m["systems"]) + " | clamped limit |", "|---|---|---|" + "---|" * (len(m["systems"]) + 1)]
+    for r in d["runs"]:
+        if "systems" not in r:
+            continue
+        L.append(f"| {r['label']} | {r['used']} / {r['modes']} | {r['total']:.2f} | " +
+                 " | ".join(f2(r["systems"][s]["max_rel_error"], "{:.1e}") for s in m["systems"]) + f" | {f2(r.get('clamped_max_rel_error'), '{:.1e}')} |")
+    L += ["", d.get("advice", ""), ""]
+    return L
+
+
 def lean_section(d, out_dir):
     L = ["## Full against lean runs", "", f"`options/bar_cb.yml` ({d['np']} rank(s), medians of {d['repeats']}): what a run not asked for costs.", ""]
     L += provenance_lines(d, out_dir)
@@ -294,10 +317,10 @@ SECTIONS = [("perf", lambda d, o: perf_section(d, o)), ("perf_large", lambda d, 
             ("shells", lambda d, o: perf_section(d, o, "shells")), ("scaling", scaling_section),
             ("ab", ab_section), ("exudyn", exudyn_section), ("many_boundary", many_boundary_section), ("methods", methods_section),
             ("accuracy", lambda d, o: accuracy_section(d, o, "RBE2")), ("accuracy_rbe3", lambda d, o: accuracy_section(d, o, "RBE3")),
-            ("lean", lean_section), ("orderings", orderings_section)]
+            ("system", system_section), ("lean", lean_section), ("orderings", orderings_section)]
 SCRIPT = {"perf": "bench/perf.py", "perf_large": "bench/perf.py --large", "shells": "bench/shells.py", "scaling": "bench/scaling.py", "ab": "bench/ab.py OLD NEW", "exudyn": "bench/exudyn_hcb.py",
           "many_boundary": "bench/many_boundary.py", "methods": "bench/methods.py", "accuracy": "bench/accuracy.py",
-          "accuracy_rbe3": "bench/accuracy.py --spider rbe3", "lean": "bench/lean.py", "orderings": "bench/run_bench.py"}
+          "accuracy_rbe3": "bench/accuracy.py --spider rbe3", "system": "bench/system.py", "lean": "bench/lean.py", "orderings": "bench/run_bench.py"}
 
 
 def render(results, out):

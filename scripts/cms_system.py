@@ -92,6 +92,7 @@ def read_h5(path):
             if k in f:
                 d[k] = f[k][()]
         d["attrs"] = {k: f.attrs[k] for k in f.attrs}
+        d["timing"] = {k: f["/timing"].attrs[k] for k in f["/timing"].attrs} if "/timing" in f else {}
     for k in ("/modes/eigenvalue", "/modes/kind", "/modes/enabled", "/dofs/node", "/dofs/component", "/dofs/equation"):
         if k not in d:
             raise InputError(f"{path}: no dataset {k} (not a flexcms result file?)")
@@ -100,6 +101,16 @@ def read_h5(path):
     d["kind"] = _strings(d["/modes/kind"])
     d["path"] = path
     return d
+
+
+def describe(h5):
+    """method, mass, run time (the /timing total, s) and mode counts of a result."""
+    a = h5["attrs"]
+    method = a.get("method", b"?")
+    sel = selection(h5)
+    return {"method": method.decode() if isinstance(method, bytes) else str(method), "mass": float(a.get("mass", float("nan"))),
+            "total_s": float(h5["timing"]["total"]) if "total" in h5["timing"] else None, "modes": len(h5["kind"]),
+            "rigid": int(sum(k == "rigid" for k in h5["kind"])), "used": int(len(sel))}
 
 
 def attachment_nodes(h5):
@@ -463,7 +474,7 @@ def systems_for(nodes, length, mass, stiffnesses, neighbour_masses=(), chain_nod
     out = [ground_springs(nodes, k, length, f"springs {k:.0e}") for k in stiffnesses]
     out += [heavy_neighbours(nodes, m, 0.1 * length, f"masses {m:.3g}") for m in neighbour_masses]
     if chain_nodes:
-        out.append(chain(*chain_nodes, label=f"chain {chain_nodes[1]}-{chain_nodes[0]}"))
+        out.append(chain(*chain_nodes, label=f"chain (1:{chain_nodes[1]} = 2:{chain_nodes[0]})"))
     return out
 
 
