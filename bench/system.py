@@ -312,7 +312,7 @@ def plot(meta, rows, path):
         print("system.py: matplotlib not installed (scripts/setup.sh installs python3-matplotlib): no plot")
         return None
     meths = [m for m in ("cb", "cc", "modal") if any(r["method"] == m for r in rows)]
-    fig, axs = plt.subplots(2, len(meths), figsize=(5 * len(meths), 8), squeeze=False, sharey="row")
+    fig, axs = plt.subplots(2, len(meths), figsize=(5 * len(meths), 8), squeeze=False, sharey="row", sharex=True)
     springs = [s for s in meta["systems"] if s.startswith("springs")]
     cmap = plt.get_cmap("viridis")
     style = {s: dict(color=cmap(i / max(len(springs) - 1, 1)), ls="-") for i, s in enumerate(springs)}
@@ -339,7 +339,7 @@ def plot(meta, rows, path):
             if rowi == 1:
                 ax.set_xlabel("flexcms total time [s] (median)")
     axs[0][0].legend(fontsize=7, loc="best")
-    fig.suptitle("Reduced body in an assembly: error against run time (o: m retained modes, labels m; x: band -cms_fmax; +: -cms_disable list; "
+    fig.suptitle("Reduced body in an assembly: error against run time\n(o: m retained modes, labels m; x: band -cms_fmax; +: -cms_disable list; "
                  f"values below {floor:g} drawn at {floor:g})", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
