@@ -140,7 +140,7 @@ def main():
     cache = {}
     t1 = time.time()
     for sy in systems:
-        cache[sy.label] = cs.solve_full(full, sy, sy.nzero + args.k + 4, sigma)
+        cache[sy.label] = cs.solve_full(full, sy, cs.NRIGID + args.k + 4, sigma)
         log(f"full {sy.label}: first frequencies {np.round(cs.frequencies(cache[sy.label][0])[sy.nzero:sy.nzero + 3], 2).tolist()} Hz")
     full_seconds = time.time() - t1
     fc = cs.frequencies(cs.clamped_full(full, nodes, args.k))

@@ -18,8 +18,9 @@ boundary DOF) to
   - with --chain A,B: a second copy of the part whose node A is joined rigidly to node B of the
     first (the copy translated so that they coincide; free chain).
 
-For each system: the largest relative error of the first k system frequencies (after the 6
-zero ones of a system without ground springs) and the largest 1 - MAC of the system mode shapes
+For each system: the largest relative error of the first k system frequencies (after the zero
+ones: the 6 rigid-body modes of a system without ground springs, and those on springs so soft
+that their frequency is below 1e-4 of the highest compared one) and the largest 1 - MAC of the system mode shapes
 at the attachment nodes (rotations times L), against the full model of the same system (scipy).
 Two columns each: the file's mode selection, and every mode (what disabling modes costs).
 Exit 2 on bad input. Shared code: scripts/cms_system.py."""
@@ -102,12 +103,12 @@ def main():
           f"(enabled + rigid motion), reduction {info['total_s'] if info['total_s'] is not None else '?'} s; "
           f"attachment nodes {', '.join(map(str, nodes))}; L = {L:.4g}; full model {K.shape[0]} equations")
     print()
-    print(f"| system | k | first system frequency [Hz] | max freq. error, selected | 1 - MAC, selected | max freq. error, all {info['modes']} modes | 1 - MAC, all |")
-    print("|---|---|---|---|---|---|---|")
+    print(f"| system | zero modes | k | first system frequency [Hz] | max freq. error, selected | 1 - MAC, selected | max freq. error, all {info['modes']} modes | 1 - MAC, all |")
+    print("|---|---|---|---|---|---|---|---|")
     for s in systems:
         x, y = r_sel[s.label], r_all[s.label]
         f1 = x["ref_hz"][0] if x["ref_hz"] else float("nan")
-        print(f"| {s.label} | {x['k']} | {f1:.4g} | {x['max_rel_error']:.2e} | {x['max_one_minus_mac']:.1e} | "
+        print(f"| {s.label} | {x['zero_modes']} | {x['k']} | {f1:.4g} | {x['max_rel_error']:.2e} | {x['max_one_minus_mac']:.1e} | "
               f"{y['max_rel_error']:.2e} | {y['max_one_minus_mac']:.1e} |")
     print()
     print("springs: kt on the translations, kt L^2 on the rotations of every attachment node; masses: m and m (L/10)^2 rotary inertia;"

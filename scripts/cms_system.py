@@ -43,6 +43,7 @@ except ImportError:
 NCOMP = 6
 COMP_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
 NRIGID = 6  # zero-frequency modes of a system without ground springs
+ZERO_RATIO = 1e-4  # a system frequency below this times the highest compared one counts as zero
 CLUSTER_TOL = 1e-3  # reference frequencies closer than this (relative) form one multiple eigenvalue for the MAC
 
 
@@ -421,10 +422,16 @@ def mac_subspace(A, B, f, tol=CLUSTER_TOL):
 
 def compare(red, full, k, nzero):
     """Errors of the reduced system (lam, shapes) against the full one, on the k system modes
-    after the nzero zero ones: max relative frequency error (index by index), 1 - MAC at the
-    attachment nodes (mac_subspace), the frequencies. Fewer than k when the reduced system has
-    fewer modes."""
+    after the zero ones (nzero, and the leading reference modes below ZERO_RATIO times the
+    highest compared frequency: rigid-body modes on springs too soft for their eigenvalues to
+    rise above the round-off of the eigensolve): max relative frequency error (index by index),
+    1 - MAC at the attachment nodes (mac_subspace), the frequencies. Fewer than k when the
+    reduced system has fewer modes."""
     (lr, Xr), (lf, Xf) = red, full
+    f_all = frequencies(lf)
+    top = f_all[min(len(f_all), nzero + k) - 1]
+    while nzero < len(f_all) and f_all[nzero] < ZERO_RATIO * top:
+        nzero += 1  # springs so soft that the rigid-body modes on them are round-off: zero modes
     kk = min(k, len(lr) - nzero, len(lf) - nzero)
     fr_, ff = frequencies(lr)[nzero:nzero + kk], frequencies(lf)[nzero:nzero + kk]
     ferr = np.abs(fr_ - ff) / ff
@@ -432,7 +439,7 @@ def compare(red, full, k, nzero):
     return {"k": int(kk), "freq_hz": fr_.tolist(), "ref_hz": ff.tolist(), "rel_error": ferr.tolist(),
             "max_rel_error": float(ferr.max()) if kk else None, "one_minus_mac": (1 - mac).tolist(),
             "max_one_minus_mac": float(max(np.max(1 - mac), 0.0)) if kk else None,
-            "zero_hz": frequencies(lf)[:nzero].tolist()}
+            "zero_modes": int(nzero), "zero_hz": f_all[:nzero].tolist()}
 
 
 def default_sigma(h5):
@@ -485,7 +492,7 @@ def evaluate(red_body, full_body_, systems, k, sigma, full_cache=None):
     for s in systems:
         key = s.label
         if full_cache is None or key not in full_cache:
-            sol = solve_full(full_body_, s, s.nzero + k + 4, sigma)
+            sol = solve_full(full_body_, s, NRIGID + k + 4, sigma)  # NRIGID: soft springs may add zero modes
             if full_cache is not None:
                 full_cache[key] = sol
         else:

@@ -23,6 +23,15 @@
       system tends to its own clamped body (5e-4 at 1e13, 30 times closer than at 1e11), which
       lies at or above the full clamped frequencies (Rayleigh-Ritz). (Beyond ~1e15 the round-off
       of the stiff springs in the system's eigensolve takes over.)
+   5. RBE3 spiders (the full matrices hold 6 multiplier equations per spider): the soft-spring
+      full system tends to flexcms' free-free modal model (1e-7) and the clamped Craig-Bampton
+      body equals the full clamped model (1e-8).
+--case script: scripts/check_system.py end to end on a Craig-Bampton model with modes disabled:
+   every system frequency of the selected modes at or above that of every mode, and that at or
+   above the full system's, index by index (a Ritz subspace of a Ritz subspace: Poincare
+   separation), so the printed errors are of stiffening only; the soft springs' error is the
+   reduced model's own free-free error; bad input (a missing file, matrices without K, an
+   unknown node, an empty range, a raw basis) is exit 2 naming it.
 --case raw: the system from /modes/* (Lambda, I, Phi at the attachment nodes) against the same
    system from /reduced/stiffness, /reduced/mass, /reduced/transformation and the raw basis at
    the attachment nodes (the same model run with -cms_orthonormalize false): cb, cc and modal,
@@ -182,6 +191,23 @@ def case_limits(c, np_):
     c.true("cc body clamped: every frequency at or above the full clamped one (Rayleigh-Ritz)",
            bool(np.all(fcc >= fc * (1 - 1e-9))), f"lowest ratio {float(np.min(fcc / fc)):.6f}, highest {float(np.max(fcc / fc)):.6f}")
     cleanup(d1, d2)
+    # 5. RBE3 spiders: the full model's multiplier equations (no DOF-map rows) in the shift-invert solve
+    rbe3 = ["-mesh", fr.mesh("bar_tet10"), *fr.material(E, NU, RHO), "-spider", "end_a:rbe3,end_b:rbe3"]
+    out, mats, d3 = run_kept(rbe3 + ["-interface", "end_a,end_b", "-cms_method", "cb", "-cms_nmodes", 6], np_, matrices=True)
+    h = cs.read_h5(out)
+    K, M, dm = cs.read_matrices(mats)
+    c.equal("RBE3: multiplier rows beyond the DOF map (6 per spider)", K.shape[0] - len(dm["equation"]), 12)
+    nodes = cs.attachment_nodes(h)
+    full = cs.full_body(K, M, dm, nodes, L)
+    lf, _ = cs.solve_full(full, cs.ground_springs(nodes, 1e-6, L), 6 + 8, cs.default_sigma(h))
+    ref = fr.run(rbe3 + ["-cms_method", "modal", "-cms_nmodes", 14], ranks=np_)
+    fe = fr.elastic_frequencies(ref)[:8]
+    c.less("RBE3, soft springs: full system -> free-free full model (flexcms modal), max rel. difference",
+           float(np.max(np.abs(cs.frequencies(lf)[6:14] - fe) / fe)), 1e-7)
+    fc = cs.frequencies(cs.clamped_full(full, nodes, 6))
+    fcb = cs.frequencies(cs.clamped_reduced(cs.reduced_body(h, nodes), nodes))[:6]
+    c.less("RBE3: cb body clamped = full clamped model, max rel. difference", float(np.max(np.abs(fcb - fc) / fc)), 1e-8)
+    cleanup(d3)
 
 
 def case_raw(c, np_):
@@ -228,10 +254,53 @@ def case_raw(c, np_):
         cleanup(d1, d2)
 
 
+def case_script(c, np_):
+    import json
+    import subprocess
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts", "check_system.py")
+    opts = BAR + ["-interface", "end_a,end_b", "-cms_method", "cb", "-cms_nmodes", 8]
+    out, mats, d1 = run_kept(opts + ["-cms_disable", "17-20"], np_, matrices=True)
+    raw, _, d2 = run_kept(opts + ["-cms_orthonormalize", "false"], np_)
+    h = cs.read_h5(out)
+    a, b = cs.spider_node(h, "end_a"), cs.spider_node(h, "end_b")
+    js = os.path.join(d1, "check.json")
+
+    def run(*args):
+        p = subprocess.run([sys.executable, script, *map(str, args)], capture_output=True, text=True, timeout=600)
+        return p.returncode, p.stdout, p.stderr
+
+    rc, so, se = run(out, "--matrices", mats, "--stiffness", "1e-4,1e6,1e12", "--masses", "40", "--chain", f"{a},{b}", "--json", js)
+    print(so)
+    c.equal("check_system.py exit code", rc, 0, se.strip()[-300:])
+    r = json.load(open(js))
+    c.equal("systems in the table", len(r["selected"]), 5)
+    lowest = 1.0
+    for name, x in r["selected"].items():
+        y = r["all"][name]
+        fs, fa, ff = (np.array(v) for v in (x["freq_hz"], y["freq_hz"], x["ref_hz"]))
+        lowest = min(lowest, float(np.min(fs / fa)), float(np.min(fa / ff)))
+    c.true("every selected-mode frequency >= every-mode frequency >= full frequency (index by index)", lowest >= 1 - 1e-9,
+           f"lowest ratio {lowest:.12f}")
+    own = np.sort(np.asarray(h["/modes/frequency"])[[k != "rigid" for k in h["kind"]]])[:10]
+    ref = fr.run(BAR + ["-cms_method", "modal", "-cms_nmodes", 16], ranks=np_, quiet=True)
+    fe = fr.elastic_frequencies(ref)[:10]
+    c.close("springs 1e-4, every mode: error = the reduced model's own free-free error", r["all"]["springs 1e-04"]["max_rel_error"],
+            float(np.max(np.abs(own - fe) / fe)), rtol=1e-6)
+    bad = [("a missing result file", [os.path.join(d1, "none.h5"), "--matrices", mats], "none.h5"),
+           ("matrices without K", [out, "--matrices", d1], "K.petsc"),
+           ("an unknown node", [out, "--matrices", mats, "--nodes", "999999"], "999999"),
+           ("an empty stiffness range", [out, "--matrices", mats, "--stiffness", "1e6:1e2"], "--stiffness"),
+           ("a raw basis", [raw, "--matrices", mats], "-cms_orthonormalize false")]
+    for what, args, culprit in bad:
+        rc, so, se = run(*args)
+        c.true(f"check_system.py with {what}: exit 2 naming {culprit!r}", rc == 2 and culprit in se, f"exit {rc}: {se.strip()[-200:]}")
+    cleanup(d1, d2)
+
+
 def main():
-    a = fr.parse_args(lambda p: p.add_argument("--case", choices=("reference", "limits", "raw"), required=True))
+    a = fr.parse_args(lambda p: p.add_argument("--case", choices=("reference", "limits", "raw", "script"), required=True))
     c = fr.Checks(f"reduced body in an assembly: {a.case} (np = {a.np})")
-    {"reference": case_reference, "limits": case_limits, "raw": case_raw}[a.case](c, a.np)
+    {"reference": case_reference, "limits": case_limits, "raw": case_raw, "script": case_script}[a.case](c, a.np)
     c.finish()
 
 
