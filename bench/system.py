@@ -295,11 +295,7 @@ def write_results(args, meta, rows, references):
     png = plot(meta, rows, stem + ".png")
     benchlib.write_result(BENCHMARK, "Reduced body inside an assembly: error against run time (`bench/system.py`)", prov,
                           {"meta": meta, "references": references, "runs": rows, "best": best, "advice": text,
-                           "plot": os.path.basename(png) if png else None}, md, args.results, keep_older=True)
-    for old in os.listdir(os.path.dirname(stem)):
-        if not os.path.join(os.path.dirname(stem), old).startswith(stem + "."):
-            os.remove(os.path.join(os.path.dirname(stem), old))
-            print(f"removed the older result {BENCHMARK}/{old} (git history keeps it)")
+                           "plot": os.path.basename(png) if png else None}, md, args.results)
     return md
 
 

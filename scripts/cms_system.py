@@ -25,23 +25,15 @@ Used by scripts/check_system.py (a user's own part), bench/system.py and tests/t
 import os
 import sys
 
-try:
-    import h5py
-    import numpy as np
-    import scipy.linalg as sla
-    import scipy.sparse as sp
-    import scipy.sparse.linalg as spl
-except ImportError:
-    # Debian's python3-h5py / python3-scipy belong to /usr/bin/python3: run the script there.
-    _alt = "/usr/bin/python3"
-    if os.path.exists(_alt) and os.path.realpath(sys.executable) != os.path.realpath(_alt) and not os.environ.get("CMS_SYSTEM_REEXEC"):
-        os.environ["CMS_SYSTEM_REEXEC"] = "1"
-        sys.stdout.flush()
-        os.execv(_alt, [_alt] + sys.argv)
-    raise
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+import flexcms_run as fr  # noqa: E402  (first: re-runs under /usr/bin/python3 without h5py; PETSc-binary and dofmap readers)
+import h5py  # noqa: E402
+import numpy as np  # noqa: E402
+import scipy.linalg as sla  # noqa: E402
+import scipy.sparse as sp  # noqa: E402
+import scipy.sparse.linalg as spl  # noqa: E402
 
 NCOMP = 6
-COMP_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
 NRIGID = 6  # zero-frequency modes of a system without ground springs
 ZERO_RATIO = 1e-4  # a system frequency below this times the highest compared one counts as zero
 CLUSTER_TOL = 1e-3  # reference frequencies closer than this (relative) form one multiple eigenvalue for the MAC
@@ -218,8 +210,6 @@ def raw_body(h5, raw_h5, nodes=None, which="file", length=None):
 
 def read_matrices(directory):
     """K, M (scipy CSR) and the DOF map of a -write_matrices directory."""
-    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
-    import flexcms_run as fr  # the PETSc-binary and dofmap readers
     for f in ("K.petsc", "M.petsc", "dofmap.csv"):
         if not os.path.exists(os.path.join(directory, f)):
             raise InputError(f"{directory}: no {f} (write it with flexcms -write_matrices {directory})")

@@ -166,11 +166,16 @@ def case_limits(c, np_):
     lf, _ = cs.solve_full(full, stiff(1e14), k, sigma)
     c.less("springs 1e14: full system -> full model clamped at the spider nodes, max rel. difference",
            float(np.max(np.abs(cs.frequencies(lf) - fc) / fc)), 5e-5, why="error ~ 2e9 N/m / k")
+    def errors(body, stiffnesses, target):
+        """{k: max rel. error of the body's first frequencies on springs k against target}"""
+        out = {}
+        for ks in stiffnesses:
+            lr, _ = cs.solve_reduced(body, stiff(ks))
+            out[ks] = float(np.max(np.abs(cs.frequencies(lr)[:len(target)] - target) / target))
+        return out
+
     cb = cs.reduced_body(hcb, nodes)
-    err = {}
-    for ks in (1e12, 1e14):
-        lr, _ = cs.solve_reduced(cb, stiff(ks))
-        err[ks] = float(np.max(np.abs(cs.frequencies(lr)[:k] - fc) / fc))
+    err = errors(cb, (1e12, 1e14), fc)
     c.less("springs 1e14: cb system -> full clamped model (10 retained modes), max rel. difference", err[1e14], 5e-5)
     c.greater("cb system: error at 1e12 / error at 1e14 (convergence as 1/k)", err[1e12] / err[1e14], 30.0)
     fcb = cs.frequencies(cs.clamped_reduced(cb, nodes))[:k]
@@ -182,10 +187,7 @@ def case_limits(c, np_):
            float(np.max(np.abs(fcb - raw) / raw)), 1e-8)
     cc = cs.reduced_body(hcc, nodes)
     fcc = cs.frequencies(cs.clamped_reduced(cc, nodes))[:k]
-    err = {}
-    for ks in (1e11, 1e13):
-        lr, _ = cs.solve_reduced(cc, stiff(ks))
-        err[ks] = float(np.max(np.abs(cs.frequencies(lr)[:k] - fcc) / fcc))
+    err = errors(cc, (1e11, 1e13), fcc)
     c.less("springs 1e13: cc system -> its own clamped body, max rel. difference", err[1e13], 5e-4)
     c.greater("cc system: error at 1e11 / error at 1e13 (convergence as 1/k)", err[1e11] / err[1e13], 30.0)
     c.true("cc body clamped: every frequency at or above the full clamped one (Rayleigh-Ritz)",
