@@ -109,10 +109,8 @@ def main():
     args.flexcms = os.path.abspath(os.environ.get("FLEXCMS", os.path.join(ROOT, "build", "flexcms")))
     if not os.access(args.flexcms, os.X_OK):
         sys.exit(f"system.py: no flexcms executable at {args.flexcms} (set FLEXCMS or run bash scripts/build.sh)")
-    sys.path.insert(0, os.path.join(ROOT, "scripts"))
-    from check_system import parse_range
     modes = [int(x) for x in args.modes.split(",") if x.strip()]
-    stiff = parse_range(args.stiffness)
+    stiff = cs.parse_range(args.stiffness)
     ratios = [float(x) for x in args.mass_ratios.split(",") if x.strip()]
     which = [m for m in args.methods.split(",") if m]
     args.work = os.path.abspath(args.work or os.path.join(os.path.dirname(args.flexcms), "system"))

@@ -31,26 +31,6 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import cms_system as cs  # noqa: E402  (re-runs the script under /usr/bin/python3 if h5py/scipy are missing)
-import numpy as np  # noqa: E402
-
-
-def parse_range(text):
-    """a:b (every decade), a:b:s (every s decades) or a comma list of positive numbers."""
-    try:
-        if ":" in text:
-            parts = [float(x) for x in text.split(":")]
-            lo, hi = parts[0], parts[1]
-            step = parts[2] if len(parts) > 2 else 1.0
-            if len(parts) > 3 or lo <= 0 or hi < lo or step <= 0:
-                raise ValueError
-            n = int(np.floor(np.log10(hi / lo) / step + 1e-9)) + 1
-            return [float(lo * 10 ** (i * step)) for i in range(n)]
-        vals = [float(x) for x in text.split(",") if x.strip()]
-        if not vals or min(vals) <= 0:
-            raise ValueError
-        return vals
-    except ValueError:
-        raise cs.InputError(f"--stiffness/--masses {text!r}: a:b, a:b:s (decades) or a comma list of positive numbers") from None
 
 
 def int_list(text, what, n=None):
@@ -85,7 +65,7 @@ def main():
         if a.k < 1:
             raise cs.InputError(f"--k {a.k}: at least 1")
         chain = int_list(a.chain, "--chain", 2) if a.chain else None
-        systems = cs.systems_for(nodes, L, None, parse_range(a.stiffness), parse_range(a.masses) if a.masses else (), chain)
+        systems = cs.systems_for(nodes, L, cs.parse_range(a.stiffness), cs.parse_range(a.masses, "--masses") if a.masses else (), chain)
         full = cs.full_body(K, M, dm, sorted(set(nodes) | set(chain or [])), L)
         sel = cs.reduced_body(h, nodes + [n for n in (chain or []) if n not in nodes], "file", L)
         every = cs.reduced_body(h, nodes + [n for n in (chain or []) if n not in nodes], "all", L)

@@ -17,9 +17,10 @@ Phi_a q_1 = Phi_b q_2, eliminated by a null-space basis. The same system built o
 M of the part (flexcms -write_matrices) is the reference: the same springs and masses on the
 attachment equations, the joint by merging the equations, solved by shift-invert Lanczos (scipy).
 
-Compared: the first k system frequencies (after the 6 zero ones of a system without ground
-springs) index by index, and the MAC of the system mode shapes at the attachment nodes of every
-body (rotations multiplied by a length L so that all entries are displacements).
+Compared: the first k system frequencies (after the zero ones) index by index, and the MAC of
+the system mode shapes at the attachment nodes of every body (rotations multiplied by a length L
+so that all entries are displacements; a multiple frequency's shapes against the span of the
+reduced shapes of the same cluster).
 
 Used by scripts/check_system.py (a user's own part), bench/system.py and tests/test_system.py."""
 import os
@@ -43,7 +44,7 @@ class InputError(ValueError):
     """A file or an argument that does not fit; the message names it."""
 
 
-def _strings(a):
+def strings(a):
     return [s.decode() if isinstance(s, bytes) else str(s) for s in a]
 
 
@@ -91,7 +92,7 @@ def read_h5(path):
             raise InputError(f"{path}: no dataset {k} (not a flexcms result file?)")
     if "/modes/shapes" not in d:
         raise InputError(f"{path}: no /modes/shapes (written with -output_shapes false): the attachment rows of the modes are needed")
-    d["kind"] = _strings(d["/modes/kind"])
+    d["kind"] = strings(d["/modes/kind"])
     d["path"] = path
     return d
 
@@ -119,7 +120,7 @@ def attachment_nodes(h5):
 
 def spider_node(h5, group):
     """Node id of the spider of a group."""
-    groups = _strings(h5.get("/spiders/group", []))
+    groups = strings(h5.get("/spiders/group", []))
     if group not in groups:
         raise InputError(f"{h5['path']}: no spider of group {group!r} (spiders: {', '.join(groups) or 'none'})")
     return int(h5["/spiders/node_id"][groups.index(group)])
@@ -463,9 +464,28 @@ def clamped_full(body, nodes, nev, sigma=0.0):
     return np.sort(lam)
 
 
-# ---- the table ----------------------------------------------------------------------------------
+# ---- a check ------------------------------------------------------------------------------------
 
-def systems_for(nodes, length, mass, stiffnesses, neighbour_masses=(), chain_nodes=None):
+def parse_range(text, what="--stiffness"):
+    """a:b (every decade), a:b:s (every s decades) or a comma list of positive numbers."""
+    try:
+        if ":" in text:
+            parts = [float(x) for x in text.split(":")]
+            lo, hi = parts[0], parts[1]
+            step = parts[2] if len(parts) > 2 else 1.0
+            if len(parts) > 3 or lo <= 0 or hi < lo or step <= 0:
+                raise ValueError
+            n = int(np.floor(np.log10(hi / lo) / step + 1e-9)) + 1
+            return [float(lo * 10 ** (i * step)) for i in range(n)]
+        vals = [float(x) for x in text.split(",") if x.strip()]
+        if not vals or min(vals) <= 0:
+            raise ValueError
+        return vals
+    except ValueError:
+        raise InputError(f"{what} {text!r}: a:b, a:b:s (decades) or a comma list of positive numbers") from None
+
+
+def systems_for(nodes, length, stiffnesses, neighbour_masses=(), chain_nodes=None):
     """The systems of a check: ground springs of each stiffness on every attachment node, point
     masses of each value on every attachment node (rotary inertia m (L/10)^2), and the chain."""
     out = [ground_springs(nodes, k, length, f"springs {k:.0e}") for k in stiffnesses]
@@ -489,12 +509,3 @@ def evaluate(red_body, full_body_, systems, k, sigma, full_cache=None):
             sol = full_cache[key]
         out[key] = compare(solve_reduced(red_body, s), sol, k, s.nzero)
     return out
-
-
-def table(rows, labels, what="max_rel_error"):
-    """Markdown table: one row per (name, {label: compare}) pair, one column per system."""
-    head = "| model | " + " | ".join(labels) + " |"
-    L = [head, "|---|" + "---|" * len(labels)]
-    for name, res in rows:
-        L.append(f"| {name} | " + " | ".join("-" if res.get(lb, {}).get(what) is None else f"{res[lb][what]:.1e}" for lb in labels) + " |")
-    return "\n".join(L)

@@ -182,7 +182,7 @@ def case_limits(c, np_):
     c.less("cb body clamped = full clamped model (Craig-Bampton exact for its retained modes), max rel. difference",
            float(np.max(np.abs(fcb - fc) / fc)), 1e-8)
     lam_raw = np.asarray(hcb["/reduced/eigenvalue"])
-    raw = np.sort(cs.frequencies(lam_raw[np.array(cs._strings(hcb["/reduced/kind"])) == "normal"]))
+    raw = np.sort(cs.frequencies(lam_raw[np.array(cs.strings(hcb["/reduced/kind"])) == "normal"]))
     c.less("cb body clamped = its raw fixed-interface modes (/reduced/eigenvalue), max rel. difference",
            float(np.max(np.abs(fcb - raw) / raw)), 1e-8)
     cc = cs.reduced_body(hcc, nodes)
@@ -235,7 +235,7 @@ def case_raw(c, np_):
                max(float(np.max(np.abs(a.rows[nd] - b.rows[nd])) / np.max(np.abs(a.rows[nd]))) for nd in nodes), 1e-10)
         if name == "cb":
             bd = np.asarray(h["/reduced/boundary_dof"])
-            kinds = cs._strings(h["/reduced/kind"])
+            kinds = cs.strings(h["/reduced/kind"])
             T = hr["/modes/shapes"]
             E_ = np.zeros((len(kinds), len(bd)))
             E_[[i for i, kk in enumerate(kinds) if kk == "constraint"], np.arange(len(bd))] = 1.0
