@@ -225,19 +225,26 @@ def system_section(d, out_dir):
              f"modes and the rigid-body motion, as loaded from `/modes/*`) attached to ground springs on both attachment points (k N/m, "
              f"k L² N·m/rad), to point masses ({', '.join(f'{x:g}' for x in m['mass_ratios'])} times its mass, rotary inertia m (L/10)²) or to a "
              f"second bar (a chain joined rigidly at one end), against the full model of the same system. Largest relative error of the "
-             f"first {m['k']} system frequencies (after the 6 zero ones of a free system); the shapes' 1 − MAC at the attachment points and "
-             "every run are in the result file.")
+             f"first {m['k']} system frequencies (after the 6 zero ones of a free system) and 1 − MAC of their shapes at the attachment points, "
+             "against flexcms' run time; cases with modes disabled: a band (`-cms_fmax`) and a list (`-cms_disable`).")
     L.append("")
     L += provenance_lines(d, out_dir)
     if d.get("plot") and os.path.exists(os.path.join(os.path.dirname(d["_path"]), d["plot"])):
         L += [f"![system error against run time]({os.path.relpath(os.path.join(os.path.dirname(d['_path']), d['plot']), out_dir)})", ""]
-    L += ["| case | modes used | total [s] | " + " | ".join(m["systems"]) + " | clamped limit |", "|---|---|---|" + "---|" * (len(m["systems"]) + 1)]
-    for r in d["runs"]:
-        if "systems" not in r:
-            continue
-        L.append(f"| {r['label']} | {r['used']} / {r['modes']} | {r['total']:.2f} | " +
-                 " | ".join(f2(r["systems"][s]["max_rel_error"], "{:.1e}") for s in m["systems"]) + f" | {f2(r.get('clamped_max_rel_error'), '{:.1e}')} |")
-    L += ["", d.get("advice", ""), ""]
+    for key, what in (("max_rel_error", f"Largest relative error of the first {m['k']} system frequencies (clamped limit: the body with its "
+                                         "attachment points clamped against the full model clamped):"),
+                      ("max_one_minus_mac", "Largest 1 − MAC of the same modes' shapes at the attachment points (rotations times L, "
+                                            "index by index: a mode out of order shows as 1):")):
+        L += [what, "", "| case | modes used | total [s] | " + " | ".join(m["systems"]) + (" | clamped limit |" if key == "max_rel_error" else " |"),
+              "|---|---|---|" + "---|" * (len(m["systems"]) + (key == "max_rel_error"))]
+        for r in d["runs"]:
+            if "systems" not in r:
+                continue
+            L.append(f"| {r['label']} | {r['used']} / {r['modes']} | {r['total']:.2f} | " +
+                     " | ".join(f2(r["systems"][s][key], "{:.1e}") for s in m["systems"]) +
+                     (f" | {f2(r.get('clamped_max_rel_error'), '{:.1e}')} |" if key == "max_rel_error" else " |"))
+        L.append("")
+    L += [d.get("advice", ""), ""]
     return L
 
 
