@@ -68,6 +68,7 @@ def run_kept(args, ranks, matrices=False):
     p = subprocess.run(cmd, cwd=d, capture_output=True, text=True, timeout=600, env=fr.mpi_env(ranks))
     print(f"run: flexcms {' '.join(str(a) for a in args)}{' -write_matrices' if matrices else ''} -> exit {p.returncode}")
     if p.returncode != 0:
+        cleanup(d)
         raise fr.RunError(f"flexcms exited {p.returncode}\n{p.stdout}\n{p.stderr}")
     return out, (mats if matrices else None), d
 
