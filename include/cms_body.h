@@ -47,6 +47,41 @@ typedef struct {
   const PetscReal *I9;          /* [9][nm][nm] (rank 0) */
 } CmsBodyInvariants;
 
+/* Modal effective mass (docs/theory/effective-mass.md); the 6 directions x, y, z, rx, ry, rz,
+   arrays row-major [mode][6], 6 x 6 matrices row-major. Replicated. */
+typedef struct {
+  PetscBool        fixed;         /* the fixed-interface table (Craig-Bampton raw basis) computed */
+  PetscReal        ref[3];        /* the interface reference point: centroid of the interface nodes */
+  PetscInt         nq;            /* fixed-boundary modes (the raw normal modes) */
+  const PetscReal *q_freq;        /* [nq] Hz */
+  const PetscReal *q_L, *q_eff;   /* [nq][6] participation factors L = Mhat_qb R_b, effective mass L^2/m */
+  PetscReal        q_Mrr[36];     /* R_b^T Mhat_bb R_b: rigid mass about ref */
+  PetscReal        q_resid[36];   /* q_Mrr - sum_k L_k^T L_k / m_k: carried by the constraint modes */
+  PetscBool        final;         /* the final-basis table computed */
+  PetscReal        cm[3];         /* centre of mass of the free DOFs' mass */
+  PetscInt         nf;
+  const PetscReal *f_L, *f_eff;   /* [nf][6] L = Phi^T M R_cm, effective mass L^2/m */
+  PetscReal        f_Mrr[36];     /* R_cm^T M R_cm */
+  PetscBool        supported;     /* fixed interface (cb) or supports: the fraction is checked */
+  PetscReal        warn;          /* -cms_mass_fraction_warn */
+  PetscReal        fraction[6];   /* share of the rigid mass the retained modes carry per direction (-1: not defined) */
+  char             note[128];     /* why a table is missing ("" none) */
+} CmsBodyEffectiveMass;
+
+/* Interface compliance kept by the enabled modes (docs/theory/effective-mass.md): one load
+   pattern per boundary DOF; measured only when a non-rigid final mode is disabled. */
+typedef enum { CMS_EQUIL_NONE, CMS_EQUIL_REACTIONS, CMS_EQUIL_INERTIA } CmsEquilibration;
+extern const char *const CmsEquilibrationNames[];
+typedef struct {
+  PetscBool               have;
+  PetscInt                npat;
+  const PetscInt         *node_id, *comp, *attach; /* [npat] node id, component 0..5, spider index or -1 */
+  const CmsEquilibration *equil;                   /* [npat] */
+  const PetscReal        *c_all, *c_en, *fraction; /* [npat] compliance of all non-rigid / the enabled final modes, ratio */
+  PetscReal               warn;                    /* -cms_flexibility_warn */
+  PetscReal               min_fraction;
+} CmsBodyFlexibility;
+
 PetscErrorCode CmsBodyCreate(MPI_Comm comm, CmsBody *body);
 PetscErrorCode CmsBodySetFromOptions(CmsBody body);
 /* Invariants an export needs whatever -invariants says (computed and written too). */
@@ -59,6 +94,12 @@ PetscErrorCode CmsBodySetUpModel(CmsBody body, CmsModel model);
 PetscErrorCode CmsBodyComputeNodes(CmsBody body, CmsModel model);
 /* The invariants of the final modes (collective; after CmsReductionCompute). */
 PetscErrorCode CmsBodyComputeInvariants(CmsBody body, CmsModel model, CmsReduction red);
+/* The modal effective mass and, when a non-rigid mode is disabled, the interface compliance the
+   enabled modes keep; warnings below -cms_mass_fraction_warn, -cms_flexibility_warn (collective;
+   after CmsReductionCompute). */
+PetscErrorCode CmsBodyComputeParticipation(CmsBody body, CmsModel model, CmsReduction red);
+PetscErrorCode CmsBodyGetEffectiveMass(CmsBody body, CmsBodyEffectiveMass *em);
+PetscErrorCode CmsBodyGetFlexibility(CmsBody body, CmsBodyFlexibility *fl);
 PetscErrorCode CmsBodyGetNodes(CmsBody body, CmsBodyNodes *nodes);
 PetscErrorCode CmsBodyGetInvariants(CmsBody body, CmsBodyInvariants *inv);
 PetscErrorCode CmsBodyDestroy(CmsBody *body);

@@ -25,6 +25,8 @@ PetscErrorCode CmsBodyCreate(MPI_Comm comm, CmsBody *body)
   b->comm = comm;
   PetscCall(PetscStrncpy(b->inv_opts.selection, "full", sizeof(b->inv_opts.selection)));
   for (PetscInt i = 1; i <= 9; i++) b->inv_opts.want[i] = PETSC_TRUE;
+  b->mass_warn = 0.8;
+  b->flex_warn = 0.95;
   *body = b;
   PetscFunctionReturn(0);
 }
@@ -58,6 +60,7 @@ PetscErrorCode CmsBodySetFromOptions(CmsBody body)
     PetscCheck(!set || NextName(body->groups, &pos, name), body->comm, PETSC_ERR_USER_INPUT, "-output_nodes needs physical group names: -output_nodes group,...");
   }
   PetscCall(CmsBodyInvariantsSetFromOptions(body));
+  PetscCall(CmsBodyParticipationSetFromOptions(body));
   PetscFunctionReturn(0);
 }
 
@@ -97,6 +100,7 @@ PetscErrorCode CmsBodyDestroy(CmsBody *body)
   if (!*body) PetscFunctionReturn(0);
   PetscCall(CmsBodyNodesReset(*body));
   PetscCall(CmsBodyInvariantsReset(*body));
+  PetscCall(CmsBodyParticipationReset(*body));
   PetscCall(PetscFree(*body));
   PetscFunctionReturn(0);
 }

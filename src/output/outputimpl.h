@@ -17,12 +17,18 @@ typedef struct {
   CmsReductionInfo        rinfo;
   CmsBodyNodes            sel;
   CmsBodyInvariants       inv;
+  CmsBodyEffectiveMass    em; /* src/output/participation.c */
+  CmsBodyFlexibility      fl;
   CmsStageTimes           stages;
   PetscLogDouble          t_total;
 } CmsWriter;
 
 /* The views, read once before writing (collective: the stage log's flags are combined). */
 PetscErrorCode CmsWriterGet(const CmsOutputOptions *opts, CmsModel model, CmsReduction red, CmsBody body, PetscLogDouble t_total, CmsWriter *W);
+
+/* /effective_mass and /flexibility, and their part of the summary (src/output/participation.c). */
+PetscErrorCode CmsParticipationWrite(CmsH5 h5, const CmsWriter *W);
+PetscErrorCode CmsParticipationSummary(const CmsWriter *W);
 
 /* The XDMF sidecar of a result file: "out.h5" -> "out.xmf" (src/output/xdmf.c). */
 void CmsXdmfPath(const char h5path[], char out[], size_t len);

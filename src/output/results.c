@@ -368,6 +368,7 @@ static PetscErrorCode WriteAll(CmsH5 h5, const CmsWriter *W, PetscReal **kshapes
   if (W->opts->shapes) PetscCall(WriteShapes(h5, W, kshapes));
   PetscCall(WriteReduced(h5, W));
   PetscCall(WriteInvariants(h5, W));
+  PetscCall(CmsParticipationWrite(h5, W));
   PetscFunctionReturn(0);
 }
 
@@ -390,6 +391,8 @@ PetscErrorCode CmsWriterGet(const CmsOutputOptions *opts, CmsModel model, CmsRed
   if (body) {
     PetscCall(CmsBodyGetNodes(body, &W->sel));
     PetscCall(CmsBodyGetInvariants(body, &W->inv));
+    PetscCall(CmsBodyGetEffectiveMass(body, &W->em));
+    PetscCall(CmsBodyGetFlexibility(body, &W->fl));
   }
   PetscCall(CmsLogStagesGet(W->comm, &W->stages));
   PetscFunctionReturn(0);

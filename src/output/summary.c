@@ -65,6 +65,7 @@ PetscErrorCode CmsSummaryPrint(MPI_Comm comm, const CmsOutputOptions *opts, CmsM
   PetscCall(PetscViewerASCIIGetStdout(comm, &viewer));
   PetscCall(PetscViewerASCIIPushTab(viewer));
   PetscCall(CmsReductionView(red, viewer));
+  PetscCall(CmsParticipationSummary(&W));
   PetscCall(PetscViewerASCIIPopTab(viewer));
   PetscFunctionReturn(0);
 }

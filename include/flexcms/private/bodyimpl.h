@@ -22,6 +22,15 @@ typedef struct {
   PetscBool selection_set; /* -invariants given */
 } CmsBodyInvariantOptions;
 
+/* The boundary DOF in the order of the constraint-mode columns (the equation order), replicated. */
+typedef struct {
+  PetscInt   nb;
+  PetscInt  *node_id, *comp, *attach; /* [nb] */
+  PetscReal *x;                       /* [nb][3] node position */
+  PetscReal *Phib;                    /* [nb][nf] rows of the final modes, row-major */
+  PetscReal  ref[3];                  /* centroid of the interface nodes */
+} CmsBodyBoundary;
+
 struct _p_CmsBody {
   MPI_Comm comm;
   /* options */
@@ -34,6 +43,14 @@ struct _p_CmsBody {
   PetscInt         *keep, *dof_keep, *topo[CMS_TOPO_NTYPES];
   CmsBodyInvariants inv;
   PetscReal        *I3, *I4, *I5, *I6, *I8, *I9;
+  /* effective mass and interface compliance (effmass.c, flexibility.c) */
+  PetscReal            mass_warn, flex_warn; /* -cms_mass_fraction_warn, -cms_flexibility_warn */
+  CmsBodyEffectiveMass em;
+  PetscReal           *q_freq, *q_L, *q_eff, *f_L, *f_eff;
+  CmsBodyFlexibility   fl;
+  PetscInt            *fl_node, *fl_comp, *fl_attach;
+  CmsEquilibration    *fl_equil;
+  PetscReal           *fl_all, *fl_en, *fl_frac;
 };
 
 PetscErrorCode CmsBodyModelGet(CmsModel model, CmsBodyModel *bm);
@@ -41,3 +58,10 @@ PetscErrorCode CmsBodyInvariantsSetFromOptions(CmsBody body);
 PetscErrorCode CmsBodyInvariantsReset(CmsBody body);
 PetscErrorCode CmsBodyNodesReset(CmsBody body);
 PetscErrorCode CmsBodyCheckModel(CmsBody body, CmsModel model);
+PetscErrorCode CmsBodyParticipationSetFromOptions(CmsBody body);
+PetscErrorCode CmsBodyParticipationReset(CmsBody body);
+/* The boundary DOF, their rigid motions R_b (nb x 6 row-major, about b->ref) and Phi's rows. */
+PetscErrorCode CmsBodyBoundaryGet(const CmsBodyModel *bm, const CmsReductionModes *modes, CmsBodyBoundary *b);
+PetscErrorCode CmsBodyBoundaryRigid(const CmsBodyBoundary *b, const PetscReal p[3], PetscReal Rb[]);
+PetscErrorCode CmsBodyBoundaryDestroy(CmsBodyBoundary *b);
+PetscErrorCode CmsBodyComputeFlexibility(CmsBody body, const CmsBodyModel *bm, const CmsReductionModes *modes, const CmsBodyBoundary *b);
