@@ -14,7 +14,11 @@
    attachment nodes and L = phi^T M (Psi R_b): every effective mass and M_rr agree to 1e-6 of the
    mass; the final modes about the centre of mass carry the box's mass and its inertia
    m (b^2 + c^2) / 12 (the rigid modes: 100 %).
-3. Supported model (cb with few modes): the retained fraction below -cms_mass_fraction_warn is a
+3. A supported part (the hex20 cantilever clamped at its root, modal, 8 modes): the final modes'
+   effective masses about the centre of mass of the free DOF against L = Phi^T M R_cm from the
+   -write_matrices M and the file's shapes, the centre from the first moment 1_d^T M x_d / m
+   (1e-8); the part is supported: its retained fraction is checked.
+4. Supported model (cb with few modes): the retained fraction below -cms_mass_fraction_warn is a
    WARNING naming the option; none with the threshold 0; a threshold outside [0, 1] is exit 2."""
 import os
 import shutil
@@ -124,6 +128,27 @@ def bar(chk, args):
     chk.true("bar: summary table", "effective mass of the fixed-boundary modes" in res.stdout and "residual mass (constraint modes)" in res.stdout)
 
 
+def cantilever(chk, args):
+    res = fr.run(["-mesh", fr.mesh("cantilever_hex20"), *fr.material(2.1e11, 0.3, 7850.0), "-fix", "root", "-cms_method", "modal",
+                  "-cms_nmodes", 8], ranks=args.np, matrices=True)
+    M = sp.csr_matrix((res.M.values, res.M.indices, res.M.indptr), shape=res.M.shape)
+    dm = res.dofmap
+    xyz, comp = dm["xyz"], dm["component"]
+    t = [fr.rigid_field(d, xyz, comp, np.zeros(3)) for d in range(3)]
+    mass = t[0] @ (M @ t[0])
+    cm = np.array([t[d] @ (M @ np.where(comp == d, xyz[:, d], 0.0)) / mass for d in range(3)])
+    R = np.stack([fr.rigid_field(a, xyz, comp, cm) for a in range(6)], axis=1)
+    Phi = res["/modes/shapes"][:, fr.free_dofs_by_equation(res)]
+    eff = (Phi @ (M @ R)) ** 2
+    fm = "/effective_mass/modes"
+    near(chk, "cantilever: centre of mass of the free DOF", res.attrs[fm]["centre_of_mass"], cm, atol=1e-10)
+    near(chk, "cantilever: effective masses of the 8 modes [mode][6]", res[fm + "/effective_mass"], eff, atol=1e-8 * mass,
+         why="(phi^T M R_cm)^2 from the exported M")
+    near(chk, "cantilever: rigid mass about the centre of mass", res[fm + "/rigid_mass"], R.T @ (M @ R), atol=1e-9 * mass)
+    chk.equal("cantilever: supported", res.attrs["/effective_mass"]["supported"], 1)
+    chk.true("cantilever: table in the summary", "effective mass of the modes, rigid motion about the centre of mass" in res.stdout)
+
+
 def warning(chk, args):
     res = fr.run(fr.bar_cb("-cms_nmodes", 2), ranks=args.np)
     fx = res.attrs["/effective_mass"]["retained_fraction"]
@@ -141,6 +166,7 @@ def main():
     chk = fr.Checks(f"modal effective mass ({args.np} rank(s))")
     chain(chk, args)
     bar(chk, args)
+    cantilever(chk, args)
     warning(chk, args)
     chk.finish()
 
