@@ -172,7 +172,7 @@ PetscErrorCode CmsParticipationSummary(const CmsWriter *W)
       for (PetscInt i = j; i < fl->npat; i++)
         if (fl->node_id[i] == fl->node_id[j]) v[fl->comp[i]] = fl->fraction[i];
       PetscCall(Percentages(v, buf, sizeof(buf)));
-      PetscCall(PetscPrintf(comm, "    node %" PetscInt_FMT "%s%s%s (%s): %s\n", fl->node_id[j], fl->attach[j] >= 0 ? " (" : "", fl->attach[j] >= 0 ? W->parts.spider[fl->attach[j]].group : "", fl->attach[j] >= 0 ? ")" : "", CmsEquilibrationNames[fl->equil[j]], buf));
+      PetscCall(PetscPrintf(comm, "    node %" PetscInt_FMT "%s%s, balanced by %s: %s\n", fl->node_id[j], fl->attach[j] >= 0 ? " " : "", fl->attach[j] >= 0 ? W->parts.spider[fl->attach[j]].group : "", CmsEquilibrationNames[fl->equil[j]], buf));
     }
   }
   PetscFunctionReturn(0);
