@@ -69,7 +69,8 @@ PetscErrorCode CmsBodyComputeFlexibility(CmsBody body, const CmsBodyModel *bm, c
 {
   CmsBodyFlexibility *fl = &body->fl;
   PetscInt            nf = modes->nf, nb = b->nb, ndis = 0;
-  PetscReal          *Rb, *f, *g;
+  PetscReal          *Rb, *An, *Pn, *Ptot, Atot[36] = {0};
+  PetscInt           *slot;
   char                disabled[256] = "";
 
   PetscFunctionBeginUser;
@@ -88,31 +89,48 @@ PetscErrorCode CmsBodyComputeFlexibility(CmsBody body, const CmsBodyModel *bm, c
   }
   PetscCall(PetscMalloc4(nb, &body->fl_node, nb, &body->fl_comp, nb, &body->fl_attach, nb, &body->fl_equil));
   PetscCall(PetscMalloc3(nb, &body->fl_all, nb, &body->fl_en, nb, &body->fl_frac));
-  PetscCall(PetscMalloc3(6 * nb, &Rb, nb, &f, PetscMax(nf, 1), &g));
+  PetscCall(PetscMalloc4(6 * nb, &Rb, nb, &slot, 36 * nb, &An, 6 * PetscMax(nf, 1) * nb, &Pn));
   PetscCall(CmsBodyBoundaryRigid(b, b->ref, Rb));
+  /* per interface node n (slot: its first boundary DOF) A_n = R_n^T R_n and P_n = R_n^T Phi_n,
+     and their sums over all nodes: the other nodes' A_o = A - A_n, and the reaction's share of
+     g, sum_{i in o} (R_b(i,:) y) Phi_b(i,:) = (P - P_n)^T y */
+  PetscCall(PetscArrayzero(An, 36 * nb));
+  PetscCall(PetscArrayzero(Pn, 6 * nf * nb));
+  for (PetscInt j = 0; j < nb; j++) {
+    slot[j] = j;
+    for (PetscInt i = 0; i < j; i++)
+      if (b->node_id[i] == b->node_id[j]) {
+        slot[j] = slot[i];
+        break;
+      }
+  }
+  for (PetscInt i = 0; i < nb; i++)
+    for (PetscInt r = 0; r < 6; r++) {
+      for (PetscInt q = 0; q < 6; q++) An[36 * slot[i] + r + 6 * q] += Rb[6 * i + r] * Rb[6 * i + q];
+      for (PetscInt k = 0; k < nf; k++) Pn[6 * nf * slot[i] + r + 6 * k] += Rb[6 * i + r] * b->Phib[i * nf + k];
+    }
+  for (PetscInt j = 0; j < nb; j++)
+    if (slot[j] == j)
+      for (PetscInt r = 0; r < 36; r++) Atot[r] += An[36 * j + r];
+  PetscCall(PetscCalloc1(6 * PetscMax(nf, 1), &Ptot));
+  for (PetscInt j = 0; j < nb; j++)
+    if (slot[j] == j)
+      for (PetscInt r = 0; r < 6 * nf; r++) Ptot[r] += Pn[6 * nf * j + r];
   fl->min_fraction = 1;
   for (PetscInt j = 0; j < nb; j++) {
     CmsEquilibration eq = CMS_EQUIL_NONE;
-    PetscReal        call = 0, cen = 0;
-    for (PetscInt i = 0; i < nb; i++) f[i] = i == j ? 1 : 0;
+    PetscReal        call = 0, cen = 0, y[6] = {0, 0, 0, 0, 0, 0};
     if (modes->nrigid > 0) {
-      PetscReal A[36] = {0}, y[6];
+      PetscReal A[36];
       PetscBool ok;
-      for (PetscInt i = 0; i < nb; i++) /* A = R_o^T R_o over the other nodes' boundary DOF */
-        if (b->node_id[i] != b->node_id[j])
-          for (PetscInt r = 0; r < 6; r++)
-            for (PetscInt s = 0; s < 6; s++) A[r + 6 * s] += Rb[6 * i + r] * Rb[6 * i + s];
+      for (PetscInt r = 0; r < 36; r++) A[r] = Atot[r] - An[36 * slot[j] + r]; /* R_o^T R_o */
       PetscCall(SolveReaction(A, &Rb[6 * j], y, &ok));
-      if (ok) {
-        eq = CMS_EQUIL_REACTIONS;
-        for (PetscInt i = 0; i < nb; i++)
-          if (b->node_id[i] != b->node_id[j])
-            for (PetscInt r = 0; r < 6; r++) f[i] += Rb[6 * i + r] * y[r];
-      } else eq = CMS_EQUIL_INERTIA; /* the rigid components are dropped below */
+      eq = ok ? CMS_EQUIL_REACTIONS : CMS_EQUIL_INERTIA; /* inertia relief: the rigid components are dropped below */
+      if (!ok) for (PetscInt r = 0; r < 6; r++) y[r] = 0;
     }
     for (PetscInt k = 0; k < nf; k++) {
-      PetscReal gk = 0;
-      for (PetscInt i = 0; i < nb; i++) gk += b->Phib[i * nf + k] * f[i];
+      PetscReal gk = b->Phib[j * nf + k];
+      for (PetscInt r = 0; r < 6; r++) gk += (Ptot[r + 6 * k] - Pn[6 * nf * slot[j] + r + 6 * k]) * y[r];
       if (modes->kind[k] == CMS_MODE_RIGID || !(modes->lambda[k] > 0)) continue;
       gk = gk * gk / (modes->lambda[k] * modes->gen_mass[k]);
       call += gk;
@@ -127,7 +145,8 @@ PetscErrorCode CmsBodyComputeFlexibility(CmsBody body, const CmsBodyModel *bm, c
     body->fl_frac[j]   = call > 0 ? cen / call : 1;
     fl->min_fraction   = PetscMin(fl->min_fraction, body->fl_frac[j]);
   }
-  PetscCall(PetscFree3(Rb, f, g));
+  PetscCall(PetscFree(Ptot));
+  PetscCall(PetscFree4(Rb, slot, An, Pn));
   fl->have     = PETSC_TRUE;
   fl->npat     = nb;
   fl->node_id  = body->fl_node;
