@@ -14,11 +14,17 @@
    attachment nodes and L = phi^T M (Psi R_b): every effective mass and M_rr agree to 1e-6 of the
    mass; the final modes about the centre of mass carry the box's mass and its inertia
    m (b^2 + c^2) / 12 (the rigid modes: 100 %).
-3. A supported part (the hex20 cantilever clamped at its root, modal, 8 modes): the final modes'
+3. All modes of a small 3-D model: the free beam of 40 elements (beam_line, 240 interior DOF, Iy != Iz)
+   with the interface at its root, every fixed-boundary mode kept (-fixed_eps_type lapack): the
+   sum of the 6 x 6 effective masses equals the mass of the fixed-interface problem
+   (Psi R_b)^T M_:i M_ii^-1 M_i: (Psi R_b) by scipy (1e-8), in translation and rotation; M_rr is
+   the beam's rigid mass about the root, rho A L and rho A L^3 / 3 (+ the rotary inertia of the
+   section, 3e-5).
+4. A supported part (the hex20 cantilever clamped at its root, modal, 8 modes): the final modes'
    effective masses about the centre of mass of the free DOF against L = Phi^T M R_cm from the
    -write_matrices M and the file's shapes, the centre from the first moment 1_d^T M x_d / m
    (1e-8); the part is supported: its retained fraction is checked.
-4. Supported model (cb with few modes): the retained fraction below -cms_mass_fraction_warn is a
+5. Supported model (cb with few modes): the retained fraction below -cms_mass_fraction_warn is a
    WARNING naming the option; none with the threshold 0; a threshold outside [0, 1] is exit 2."""
 import os
 import shutil
@@ -72,8 +78,8 @@ def chain(chk, args):
               why="the interface node's mass")
     near(chk, "chain: rigid mass in x", res[g + "/rigid_mass"][0, 0], m0 + 2 * m, rtol=1e-12, why="R_b^T Mhat_bb R_b: every mass")
     near(chk, "chain: participation factors", np.abs(res[g + "/participation"][:, 0]),
-              (3 - mu) * np.sqrt(m * res["/reduced/mass"][1:, 1:].diagonal() / (1 + (2 - mu) ** 2)), rtol=1e-9,
-              why="L = phi^T M 1 = (3 - mu) sqrt(m m_k / (1 + (2 - mu)^2)), m_k the generalized mass of /reduced/mass")
+              (3 - mu) * np.sqrt(m / (1 + (2 - mu) ** 2)), rtol=1e-9,
+              why="L = phi^T M 1 = (3 - mu) sqrt(m / (1 + (2 - mu)^2)) at unit modal mass")
 
 
 def bar_reference(res):
@@ -128,6 +134,39 @@ def bar(chk, args):
     chk.true("bar: summary table", "effective mass of the fixed-boundary modes" in res.stdout and "residual mass (constraint modes)" in res.stdout)
 
 
+def beam_all_modes(chk, args):
+    # Iy != Iz: no repeated eigenvalues, whose eigenvectors LAPACK's nonsymmetric path need not
+    # return M-orthogonal (they would be dropped as dependent and the test would see fewer modes)
+    rho, A, Iy, Iz = 7850.0, 1e-4, 8e-10, 5e-10
+    beam = ["-beams", "beam", "-beam_beam_A", repr(A), "-beam_beam_Iy", repr(Iy), "-beam_beam_Iz", repr(Iz), "-beam_beam_J", repr(Iy + Iz),
+            "-beam_beam_v", "0,0,1"]
+    res = fr.run(["-mesh", fr.mesh("beam_line"), *fr.material(2.1e11, 0.3, rho), *beam, "-interface", "root", "-cms_method", "cb",
+                  "-cms_nmodes", 240, "-fixed_eps_type", "lapack"], ranks=args.np, matrices=True)
+    K = sp.csr_matrix((res.K.values, res.K.indices, res.K.indptr), shape=res.K.shape).toarray()
+    M = sp.csr_matrix((res.M.values, res.M.indices, res.M.indptr), shape=res.M.shape).toarray()
+    dm = res.dofmap
+    b = np.nonzero(dm["boundary"] == 1)[0]
+    i = np.nonzero(dm["boundary"] == 0)[0]
+    root = dm["xyz"][b][0]
+    Rb = np.stack([fr.rigid_field(a, dm["xyz"][b], dm["component"][b], root) for a in range(6)], axis=1)
+    U = np.zeros((K.shape[0], 6))
+    U[b] = Rb
+    U[i] = -np.linalg.solve(K[np.ix_(i, i)], K[np.ix_(i, b)] @ Rb)
+    F = M[i] @ U
+    interior = F.T @ np.linalg.solve(M[np.ix_(i, i)], F)
+    g = "/effective_mass/fixed_interface"
+    Lk = res[g + "/participation"]
+    mk = np.ones(len(Lk))  # unit modal mass
+    chk.equal("beam: every interior mode kept", len(mk), len(i))
+    mass = rho * A * 1.0
+    near(chk, "beam: sum of the effective masses (6 x 6) = the fixed-interface problem's mass", np.einsum("kr,ks,k->rs", Lk, Lk, 1 / mk), interior,
+         atol=1e-8 * mass, why="scipy: (Psi R_b)^T M_:i M_ii^-1 M_i: (Psi R_b)")
+    near(chk, "beam: diagonal sum of /effective_mass (translations and rotations)", res[g + "/effective_mass"].sum(axis=0), np.diag(interior), atol=1e-8 * mass)
+    near(chk, "beam: rigid mass, translations", np.diag(res[g + "/rigid_mass"])[:3], [mass] * 3, rtol=1e-9, why="rho A L")
+    near(chk, "beam: rigid mass, rotations about the root (y, z)", np.diag(res[g + "/rigid_mass"])[4:], [mass / 3] * 2, rtol=3e-5,
+         why="rho A L^3 / 3; the rotary inertia of the section adds at most 3 I / (A L^2) = 2.4e-5")
+
+
 def cantilever(chk, args):
     res = fr.run(["-mesh", fr.mesh("cantilever_hex20"), *fr.material(2.1e11, 0.3, 7850.0), "-fix", "root", "-cms_method", "modal",
                   "-cms_nmodes", 8], ranks=args.np, matrices=True)
@@ -166,6 +205,7 @@ def main():
     chk = fr.Checks(f"modal effective mass ({args.np} rank(s))")
     chain(chk, args)
     bar(chk, args)
+    beam_all_modes(chk, args)
     cantilever(chk, args)
     warning(chk, args)
     chk.finish()

@@ -3,10 +3,11 @@
 
    Craig-Bampton (the raw basis T = [Psi Phi_q], constraint columns first): with R_b (nb x 6) the
    rigid motions of the interface DOF about the interface reference point p and the reduced mass
-   blocks Mhat_bb = Psi^T M Psi, Mhat_qb = Phi_q^T M Psi,
+   blocks Mhat_bb = Psi^T M Psi, Mhat_qb = Phi_q^T M Psi (Phi_q taken as the Ritz vectors of its
+   own span, M-orthonormal, see RitzModes),
      M_rr = R_b^T Mhat_bb R_b                rigid mass of the part about p
      L    = Mhat_qb R_b                      participation factors of the fixed-boundary modes
-     m_eff,k = L_k^T L_k / m_k               effective mass of mode k (m_k = Mhat_kk)
+     m_eff,k = L_k^T L_k / m_k               effective mass of mode k (m_k = 1 for the Ritz vectors)
      M_res = M_rr - sum_k m_eff,k            residual mass, carried by the constraint modes.
    With every interior mode kept, sum_k m_eff,k = (Psi R_b)^T M_{:,i} M_ii^{-1} M_{i,:} (Psi R_b):
    the mass of the fixed-interface problem; M_res is then the part of M_rr on the interface DOF.
@@ -141,13 +142,50 @@ PetscErrorCode CmsBodyBoundaryDestroy(CmsBodyBoundary *b)
   PetscFunctionReturn(0);
 }
 
+#define CMS_RITZ_DEPENDENT_TOL 1e-10 /* directions of the scaled Mhat_qq below this share of its largest eigenvalue are dependent */
+
+/* The fixed-boundary modes as Ritz vectors of their own span: Z (nq x *nz, column-major) with
+   Z^T Mhat_qq Z = I and Z^T Khat_qq Z = diag(lam), from the scaled Mhat_qq (dependent directions
+   dropped, as in the orthonormalization) and the eigenvectors of W^T Khat_qq W. For converged
+   eigenvectors these are the modes themselves at unit modal mass; unlike the vectors as
+   delivered, they are M-orthogonal also within a repeated eigenvalue, so that the effective
+   masses add up. */
+static PetscErrorCode RitzModes(PetscInt nq, const PetscReal Mqq[], const PetscReal Kqq[], PetscReal Z[], PetscReal lam[], PetscInt *nz)
+{
+  PetscReal *d, *Ms, *s, *W, *KW, *Kw, smax = 0;
+  PetscInt   n = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc6(nq, &d, nq * nq, &Ms, nq, &s, nq * nq, &W, nq * nq, &KW, nq * nq, &Kw));
+  for (PetscInt i = 0; i < nq; i++) d[i] = Mqq[i + i * nq] > 0 ? 1.0 / PetscSqrtReal(Mqq[i + i * nq]) : 0.0;
+  for (PetscInt j = 0; j < nq; j++)
+    for (PetscInt i = 0; i < nq; i++) Ms[i + j * nq] = d[i] * Mqq[i + j * nq] * d[j];
+  PetscCall(CmsDenseSymEig(nq, Ms, s));
+  for (PetscInt j = 0; j < nq; j++) smax = PetscMax(smax, s[j]);
+  for (PetscInt j = 0; j < nq; j++) {
+    if (!(s[j] > CMS_RITZ_DEPENDENT_TOL * smax)) continue;
+    for (PetscInt i = 0; i < nq; i++) W[i + n * nq] = d[i] * Ms[i + j * nq] / PetscSqrtReal(s[j]);
+    n++;
+  }
+  if (n) {
+    PetscCall(CmsGemm("N", nq, n, nq, Kqq, nq, W, nq, KW, nq));
+    PetscCall(CmsGemm("T", n, n, nq, W, nq, KW, nq, Kw, n));
+    CmsDenseSymmetrize(n, Kw);
+    PetscCall(CmsDenseSymEig(n, Kw, lam));
+    PetscCall(CmsGemm("N", nq, n, n, W, nq, Kw, n, Z, nq));
+  }
+  *nz = n;
+  PetscCall(PetscFree6(d, Ms, s, W, KW, Kw));
+  PetscFunctionReturn(0);
+}
+
 /* The fixed-interface table of a Craig-Bampton raw basis (constraint columns 0..nb-1 in the
    boundary equation order, then the fixed-boundary modes). */
 static PetscErrorCode FixedInterface(CmsBody body, const CmsReductionRaw *raw, const CmsBodyBoundary *b)
 {
   CmsBodyEffectiveMass *em = &body->em;
-  PetscInt              nb = raw->nb, nr = raw->nr, nq = nr - nb;
-  PetscReal            *Rb;
+  PetscInt              nb = raw->nb, nr = raw->nr, nq = nr - nb, nz = 0;
+  PetscReal            *Rb, *Mqq, *Kqq, *Z, *lam, *G;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMalloc1(6 * nb, &Rb));
@@ -162,22 +200,35 @@ static PetscErrorCode FixedInterface(CmsBody body, const CmsReductionRaw *raw, c
       em->q_Mrr[6 * r + s] = v;
     }
   PetscCall(PetscArraycpy(em->q_resid, em->q_Mrr, 36));
-  PetscCall(PetscMalloc3(PetscMax(nq, 1), &body->q_freq, 6 * PetscMax(nq, 1), &body->q_L, 6 * PetscMax(nq, 1), &body->q_eff));
-  for (PetscInt k = 0; k < nq; k++) {
-    PetscInt  col = nb + k;
-    PetscReal mk  = raw->Mhat[col + col * nr], *L = &body->q_L[6 * k];
-    body->q_freq[k] = PetscSqrtReal(PetscMax(raw->lambda[col], 0.0)) / (2 * PETSC_PI);
-    for (PetscInt d = 0; d < 6; d++) {
-      L[d] = 0;
-      for (PetscInt j = 0; j < nb; j++) L[d] += raw->Mhat[col + j * nr] * Rb[6 * j + d]; /* (Mhat_qb R_b)_kd */
+  PetscCall(PetscMalloc5(PetscMax(nq * nq, 1), &Mqq, PetscMax(nq * nq, 1), &Kqq, PetscMax(nq * nq, 1), &Z, PetscMax(nq, 1), &lam, 6 * PetscMax(nq, 1), &G));
+  for (PetscInt j = 0; j < nq; j++)
+    for (PetscInt i = 0; i < nq; i++) {
+      Mqq[i + j * nq] = raw->Mhat[(nb + i) + (nb + j) * nr];
+      Kqq[i + j * nq] = raw->Khat[(nb + i) + (nb + j) * nr];
     }
-    for (PetscInt d = 0; d < 6; d++) body->q_eff[6 * k + d] = mk > 0 ? L[d] * L[d] / mk : 0;
+  for (PetscInt k = 0; k < nq; k++) /* G = Mhat_qb R_b, column-major nq x 6 */
+    for (PetscInt d = 0; d < 6; d++) {
+      PetscReal v = 0;
+      for (PetscInt j = 0; j < nb; j++) v += raw->Mhat[(nb + k) + j * nr] * Rb[6 * j + d];
+      G[k + d * nq] = v;
+    }
+  if (nq) PetscCall(RitzModes(nq, Mqq, Kqq, Z, lam, &nz));
+  PetscCall(PetscMalloc3(PetscMax(nz, 1), &body->q_freq, 6 * PetscMax(nz, 1), &body->q_L, 6 * PetscMax(nz, 1), &body->q_eff));
+  for (PetscInt k = 0; k < nz; k++) {
+    PetscReal *L = &body->q_L[6 * k];
+    body->q_freq[k] = PetscSqrtReal(PetscMax(lam[k], 0.0)) / (2 * PETSC_PI);
+    for (PetscInt d = 0; d < 6; d++) { /* L = Z^T Mhat_qb R_b, unit modal mass */
+      L[d] = 0;
+      for (PetscInt i = 0; i < nq; i++) L[d] += Z[i + k * nq] * G[i + d * nq];
+      body->q_eff[6 * k + d] = L[d] * L[d];
+    }
     for (PetscInt r = 0; r < 6; r++)
-      for (PetscInt s = 0; s < 6; s++) em->q_resid[6 * r + s] -= mk > 0 ? L[r] * L[s] / mk : 0;
+      for (PetscInt s = 0; s < 6; s++) em->q_resid[6 * r + s] -= L[r] * L[s];
   }
+  PetscCall(PetscFree5(Mqq, Kqq, Z, lam, G));
   PetscCall(PetscFree(Rb));
   em->fixed  = PETSC_TRUE;
-  em->nq     = nq;
+  em->nq     = nz;
   em->q_freq = body->q_freq;
   em->q_L    = body->q_L;
   em->q_eff  = body->q_eff;
