@@ -185,6 +185,11 @@ def main():
             ("negative eigensolver restarts", CB + ["-fixed_eps_max_it", "-1"], 2, "-fixed_eps_max_it -1: must be positive"),
             ("negative eigensolver basis", CB + ["-fixed_eps_ncv", "-3"], 2, "-fixed_eps_ncv -3: must be positive"),
             ("unknown Gram-Schmidt kind", CB + ["-fixed_eps_blocklanczos_orth", "mgs"], 2, "-fixed_eps_blocklanczos_orth"),
+            # SLEPc features the block solver lacks (SLEPc itself refuses them only at the solve)
+            ("refined extraction with the block solver", CB + ["-fixed_eps_refined"], 2, "-fixed_eps_type blocklanczos uses Rayleigh-Ritz extraction only"),
+            ("balancing with the block solver", CB + ["-fixed_eps_balance", "twoside"], 2, "-fixed_eps_balance cannot be given"),
+            ("two-sided with the block solver", CB + ["-fixed_eps_two_sided"], 2, "-fixed_eps_two_sided cannot be given"),
+            ("absolute convergence test with the block solver", CB + ["-fixed_eps_conv_abs"], 2, "has its own relative convergence test"),
             ("unknown SLEPc solver type", CB + ["-fixed_eps_type", "krylovschur", "-fixed_eps_type", "arnoldo"], 2, "arnoldo"),
             ("negative -cms_max_rigid", CB + ["-cms_max_rigid", "-1"], 2, "-cms_max_rigid -1 must be non-negative"),
             ("negative -cms_dependent_tol", CB + ["-cms_dependent_tol", "-1"], 2, "-cms_dependent_tol -1"),

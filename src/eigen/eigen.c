@@ -100,6 +100,37 @@ static PetscErrorCode CheckNumericOptions(MPI_Comm comm, const char prefix[])
   PetscFunctionReturn(0);
 }
 
+/* What SLEPc's options can ask of an EPS and the block solver does not do (SLEPc would refuse it
+   only at the solve, after the factorization, as an internal error): an input error now. */
+static PetscErrorCode CheckBlockFeatures(EPS eps, const char prefix[])
+{
+  MPI_Comm      comm = PetscObjectComm((PetscObject)eps);
+  PetscBool     block, two, trivial;
+  EPSExtraction ex;
+  EPSBalance    bal;
+  EPSConv       conv;
+  EPSStop       stop;
+  RG            rg;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectTypeCompare((PetscObject)eps, EPSBLOCKLANCZOS, &block));
+  if (!block) PetscFunctionReturn(0);
+  PetscCall(EPSGetExtraction(eps, &ex));
+  PetscCheck(ex == EPS_RITZ, comm, PETSC_ERR_USER_INPUT, "-%seps_type blocklanczos uses Rayleigh-Ritz extraction only: -%seps_refined, -%seps_harmonic and the other extraction options cannot be given", prefix, prefix, prefix);
+  PetscCall(EPSGetBalance(eps, &bal, NULL, NULL));
+  PetscCheck(bal == EPS_BALANCE_NONE, comm, PETSC_ERR_USER_INPUT, "-%seps_type blocklanczos does no balancing: -%seps_balance cannot be given", prefix, prefix);
+  PetscCall(EPSGetTwoSided(eps, &two));
+  PetscCheck(!two, comm, PETSC_ERR_USER_INPUT, "-%seps_type blocklanczos computes no left eigenvectors: -%seps_two_sided cannot be given", prefix, prefix);
+  PetscCall(EPSGetConvergenceTest(eps, &conv));
+  PetscCheck(conv == EPS_CONV_REL, comm, PETSC_ERR_USER_INPUT, "-%seps_type blocklanczos has its own relative convergence test: -%seps_conv_abs, -%seps_conv_norm and -%seps_conv_user cannot be given", prefix, prefix, prefix, prefix);
+  PetscCall(EPSGetStoppingTest(eps, &stop));
+  PetscCheck(stop == EPS_STOP_BASIC, comm, PETSC_ERR_USER_INPUT, "-%seps_type blocklanczos has its own stopping test: -%seps_stop_user cannot be given", prefix, prefix);
+  PetscCall(EPSGetRG(eps, &rg));
+  PetscCall(RGIsTrivial(rg, &trivial));
+  PetscCheck(trivial, comm, PETSC_ERR_USER_INPUT, "-%seps_type blocklanczos does no region filtering: the -%srg_* options cannot be given", prefix, prefix);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CmsEigenCreate(MPI_Comm comm, const char prefix[], EPS *eps)
 {
   ST st;
@@ -117,6 +148,7 @@ PetscErrorCode CmsEigenCreate(MPI_Comm comm, const char prefix[], EPS *eps)
   PetscCall(STSetType(st, STSINVERT));
   PetscCall(STSetShift(st, 0.0));
   PetscCall(EPSSetFromOptions(*eps));
+  PetscCall(CheckBlockFeatures(*eps, prefix));
   PetscFunctionReturn(0);
 }
 
