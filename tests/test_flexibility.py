@@ -14,7 +14,9 @@ on the free steel bar (bar_tet10, RBE2 spiders at both ends as the Craig-Bampton
 2. No non-rigid mode disabled (the default selection): no /flexibility, no lines in the summary.
 3. -cms_disable of one mode: measured; one attachment point (interface end_a only): inertia
    relief (the rigid components dropped), recomputed from /modes as in 1.
-4. modal without interface and a disabled mode: a WARNING that it is not measured."""
+4. A supported part (the hex20 cantilever clamped at its root, an RBE2 spider on its tip as the
+   interface): the unit loads unbalanced; all non-rigid modes = e_j^T K^-1 e_j by scipy (1e-7).
+5. modal without interface and a disabled mode: a WARNING that it is not measured."""
 import flexcms_run as fr  # first: it switches to an interpreter with h5py/numpy if needed
 import numpy as np
 import scipy.sparse as sp
@@ -47,8 +49,8 @@ def fractions_from_modes(res):
         other = node != node[j]
         A = R[other].T @ R[other]
         w = np.linalg.eigvalsh(A)
-        eq = "inertia_relief"
-        if w.min() > 1e-10 * w.max():
+        eq = "inertia_relief" if np.any(~elastic) else "none"  # no rigid modes: the unit load itself
+        if eq != "none" and w.min() > 1e-10 * w.max():
             f[other] += R[other] @ np.linalg.solve(A, -R[j])
             eq = "reactions"
         g = Pb.T @ f
@@ -116,6 +118,19 @@ def disable_one(chk, args):
     chk.true("one attachment point: inertia relief", set(res.strings("/flexibility/equilibration")) == {"inertia_relief"})
 
 
+def supported(chk, args):
+    res = fr.run(["-mesh", fr.mesh("cantilever_hex20"), *fr.material(2.1e11, 0.3, 7850.0), "-fix", "root", "-spider", "tip", "-interface", "tip",
+                  "-cms_method", "cb", "-cms_nmodes", 6, "-cms_disable", 10], ranks=args.np, matrices=True)
+    call = check_against_modes(chk, res, "supported cantilever, -cms_disable 10")
+    chk.true("supported: unit loads, not balanced", set(res.strings("/flexibility/equilibration")) == {"none"})
+    K = sp.csr_matrix((res.K.values, res.K.indices, res.K.indptr), shape=res.K.shape).tocsc()
+    b = np.nonzero(res.dofmap["boundary"] == 1)[0]
+    lu = sla.splu(K)
+    stat = np.array([lu.solve(np.eye(K.shape[0], 1, -e).ravel())[e] for e in b])
+    chk.less("supported: all non-rigid modes = e_j^T K^-1 e_j (max rel. error)", fr.rel_diff(stat, call), 1e-7,
+             "scipy splu of the supported K; CB spans the static interface response")
+
+
 def modal(chk, args):
     res = fr.run(["-mesh", fr.mesh("bar_tet10"), *fr.material(2.1e11, 0.3, 7850.0), "-cms_method", "modal", "-cms_nmodes", 8, "-cms_disable", 8], ranks=args.np)
     chk.true("modal without interface: WARNING, not measured", "not measured" in res.stderr and "/flexibility/fraction" not in res, res.stderr[-300:])
@@ -127,6 +142,7 @@ def main():
     band(chk, args)
     default(chk, args)
     disable_one(chk, args)
+    supported(chk, args)
     modal(chk, args)
     chk.finish()
 

@@ -5,6 +5,9 @@
 
 static const char *const dir_names[6] = {"x", "y", "z", "rx", "ry", "rz"};
 
+/* How the unit loads are balanced (CmsEquilibration), for the summary. */
+static const char *const balance[] = {"unit loads on the supported part", "balanced at the other interface nodes", "balanced by inertia relief"};
+
 #define CMS_SUMMARY_MAX_ROWS 40 /* modes listed in the summary's effective-mass table */
 #define CMS_SUMMARY_MAX_NODES 12 /* interface nodes listed in the compliance lines */
 
@@ -172,7 +175,7 @@ PetscErrorCode CmsParticipationSummary(const CmsWriter *W)
       for (PetscInt i = j; i < fl->npat; i++)
         if (fl->node_id[i] == fl->node_id[j]) v[fl->comp[i]] = fl->fraction[i];
       PetscCall(Percentages(v, buf, sizeof(buf)));
-      PetscCall(PetscPrintf(comm, "    node %" PetscInt_FMT "%s%s, balanced by %s: %s\n", fl->node_id[j], fl->attach[j] >= 0 ? " " : "", fl->attach[j] >= 0 ? W->parts.spider[fl->attach[j]].group : "", CmsEquilibrationNames[fl->equil[j]], buf));
+      PetscCall(PetscPrintf(comm, "    node %" PetscInt_FMT "%s%s, %s: %s\n", fl->node_id[j], fl->attach[j] >= 0 ? " " : "", fl->attach[j] >= 0 ? W->parts.spider[fl->attach[j]].group : "", balance[fl->equil[j]], buf));
     }
   }
   PetscFunctionReturn(0);
