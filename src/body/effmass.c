@@ -150,7 +150,7 @@ PetscErrorCode CmsBodyBoundaryDestroy(CmsBodyBoundary *b)
    eigenvectors these are the modes themselves at unit modal mass; unlike the vectors as
    delivered, they are M-orthogonal also within a repeated eigenvalue, so that the effective
    masses add up. */
-static PetscErrorCode RitzModes(PetscInt nq, const PetscReal Mqq[], const PetscReal Kqq[], PetscReal Z[], PetscReal lam[], PetscInt *nz)
+static PetscErrorCode RitzModes(MPI_Comm comm, PetscInt nq, const PetscReal Mqq[], const PetscReal Kqq[], PetscReal Z[], PetscReal lam[], PetscInt *nz)
 {
   PetscReal *d, *Ms, *s, *W, *KW, *Kw, smax = 0;
   PetscInt   n = 0;
@@ -168,11 +168,11 @@ static PetscErrorCode RitzModes(PetscInt nq, const PetscReal Mqq[], const PetscR
     n++;
   }
   if (n) {
-    PetscCall(CmsGemm("N", nq, n, nq, Kqq, nq, W, nq, KW, nq));
-    PetscCall(CmsGemm("T", n, n, nq, W, nq, KW, nq, Kw, n));
+    PetscCall(CmsGemmShared(comm, "N", nq, n, nq, Kqq, nq, W, nq, KW));
+    PetscCall(CmsGemmShared(comm, "T", n, n, nq, W, nq, KW, nq, Kw));
     CmsDenseSymmetrize(n, Kw);
     PetscCall(CmsDenseSymEig(n, Kw, lam));
-    PetscCall(CmsGemm("N", nq, n, n, W, nq, Kw, n, Z, nq));
+    PetscCall(CmsGemmShared(comm, "N", nq, n, n, W, nq, Kw, n, Z));
   }
   *nz = n;
   PetscCall(PetscFree6(d, Ms, s, W, KW, Kw));
@@ -181,7 +181,7 @@ static PetscErrorCode RitzModes(PetscInt nq, const PetscReal Mqq[], const PetscR
 
 /* The fixed-interface table of a Craig-Bampton raw basis (constraint columns 0..nb-1 in the
    boundary equation order, then the fixed-boundary modes). */
-static PetscErrorCode FixedInterface(CmsBody body, const CmsReductionRaw *raw, const CmsBodyBoundary *b)
+static PetscErrorCode FixedInterface(CmsBody body, MPI_Comm comm, const CmsReductionRaw *raw, const CmsBodyBoundary *b)
 {
   CmsBodyEffectiveMass *em = &body->em;
   PetscInt              nb = raw->nb, nr = raw->nr, nq = nr - nb, nz = 0;
@@ -212,7 +212,7 @@ static PetscErrorCode FixedInterface(CmsBody body, const CmsReductionRaw *raw, c
       for (PetscInt j = 0; j < nb; j++) v += raw->Mhat[(nb + k) + j * nr] * Rb[6 * j + d];
       G[k + d * nq] = v;
     }
-  if (nq) PetscCall(RitzModes(nq, Mqq, Kqq, Z, lam, &nz));
+  if (nq) PetscCall(RitzModes(comm, nq, Mqq, Kqq, Z, lam, &nz));
   PetscCall(PetscMalloc3(PetscMax(nz, 1), &body->q_freq, 6 * PetscMax(nz, 1), &body->q_L, 6 * PetscMax(nz, 1), &body->q_eff));
   for (PetscInt k = 0; k < nz; k++) {
     PetscReal *L = &body->q_L[6 * k];
@@ -343,7 +343,7 @@ PetscErrorCode CmsBodyComputeParticipation(CmsBody body, CmsModel model, CmsRedu
   for (PetscInt j = 0; j < raw.nr; j++) coupled = (PetscBool)(coupled || raw.kind[j] == CMS_RAW_CONSTRAINT || raw.kind[j] == CMS_RAW_ATTACHMENT);
   cb = (PetscBool)(raw.nb > 0 && raw.nb == b.nb);
   for (PetscInt j = 0; cb && j < raw.nr; j++) cb = (PetscBool)((j < raw.nb) == (raw.kind[j] == CMS_RAW_CONSTRAINT) && (j < raw.nb || raw.kind[j] == CMS_RAW_NORMAL));
-  if (cb && bm.info.coordinates) PetscCall(FixedInterface(body, &raw, &b));
+  if (cb && bm.info.coordinates) PetscCall(FixedInterface(body, bm.comm, &raw, &b));
   else if (cb) PetscCall(PetscStrncpy(body->em.note, "no node positions: no rigid motion of the interface", sizeof(body->em.note)));
   if (modes.orthonormalized || !coupled) PetscCall(FinalBasis(body, &bm, &modes));
   PetscCall(Fractions(body, &bm));
