@@ -72,11 +72,14 @@ typedef struct {
    Errors (PETSC_ERR_USER_INPUT): zero length, v parallel to the axis, non-positive A/Iy/Iz/J,
    negative ky/kz, E <= 0, rho < 0, nu out of (-1, 0.5). */
 PetscErrorCode CmsElemBeamMatrices(const PetscReal x[6], const CmsMaterial *mat, const CmsBeamSection *sec, PetscReal Ke[], PetscReal Me[], PetscReal *length);
-/* 6x6 row-major mass of a point mass (Nastran CONM2-like) at a 6-DOF node: m I3 on the
-   translations and the inertia tensor (3x3 row-major, about the node; NULL = zero) on the
-   rotations. (Not named I: complex.h, included by PETSc, defines I.)
-   Errors (PETSC_ERR_USER_INPUT): m < 0, inertia not symmetric or not positive semi-definite. */
-PetscErrorCode CmsElemPointMass(PetscReal m, const PetscReal inertia[9], PetscReal Me[]);
+/* 6x6 row-major mass of a point mass (Nastran CONM2-like) at a 6-DOF node: mass m with its
+   centre at the offset r = offset[3] from the node (NULL = at the node), rigidly tied to it, and
+   the inertia tensor (3x3 row-major, about the mass centre; NULL = zero):
+   [m I3, -m [r]x; m [r]x, inertia + m (|r|^2 I - r r^T)]. (Not named I: complex.h, included by
+   PETSc, defines I.)
+   Errors (PETSC_ERR_USER_INPUT): m < 0, inertia not symmetric or not positive semi-definite,
+   offset not finite. */
+PetscErrorCode CmsElemPointMass(PetscReal m, const PetscReal inertia[9], const PetscReal offset[3], PetscReal Me[]);
 
 /* ---- RBE3 interpolation spiders (src/elements/rbe3.c) ---- */
 

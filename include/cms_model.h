@@ -26,7 +26,8 @@ typedef enum {
 
 typedef enum {
   CMS_RBE3_UNIFORM, /* every node of the group weighs 1 */
-  CMS_RBE3_AREA     /* tributary area: each solid face in the group shares its area among its nodes */
+  CMS_RBE3_AREA,    /* tributary area: each solid face in the group shares its area among its nodes */
+  CMS_RBE3_GROUPS   /* per node: the sum of the weights of the weight groups it is in (-spider_<group>_weights g1:w1,g2:w2,...) */
 } CmsRbe3Weights;
 
 /* An attachment point: a 6-DOF node tied to the nodes of a physical group (replicated). */
@@ -69,7 +70,8 @@ typedef struct {
 typedef struct {
   char      group[CMS_NAME_LEN];
   PetscReal m;          /* mass */
-  PetscReal inertia[9]; /* inertia tensor about the node, row-major */
+  PetscReal inertia[9]; /* inertia tensor about the mass centre, row-major */
+  PetscReal offset[3];  /* mass centre - node (basic axes), rigidly tied to the node; 0: on the node */
 } CmsPointMassGroup;
 
 /* How K and M are assembled (-cms_assembly): own CSR pattern and values (default), or

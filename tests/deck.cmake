@@ -61,3 +61,10 @@ foreach(np 1 2)
   cms_py_test(NAME deck_shells_np${np} SCRIPT test_deck_shells.py ARGS --np ${np})
   set_tests_properties(deck_shells_np${np} PROPERTIES PROCESSORS ${np})
 endforeach()
+# Nastran RBE3 with unequal weights (reference motion = the weighted rigid fit, recomputed with
+# numpy) and CONM2 with an offset mass centre (CID 0, -1, CORD2R: the frequencies of the mass on a
+# moved RBE2 node; rigid-body mass properties in closed form).
+foreach(np 1 2)
+  cms_py_test(NAME deck_rbe3_conm2_np${np} SCRIPT test_deck_rbe3_conm2.py ARGS --np ${np})
+  set_tests_properties(deck_rbe3_conm2_np${np} PROPERTIES PROCESSORS ${np})
+endforeach()

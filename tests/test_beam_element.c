@@ -564,7 +564,7 @@ static PetscErrorCode TestPointMass(void)
     }
   for (PetscInt i = 0; i < 3; i++)
     for (PetscInt j = i + 1; j < 3; j++) Iq[3 * j + i] = Iq[3 * i + j];
-  PetscCall(CmsElemPointMass(m, Iq, Me));
+  PetscCall(CmsElemPointMass(m, Iq, NULL, Me));
   CHECK(AsymRatio(6, Me) == 0, "point mass: Me not symmetric");
   for (PetscInt i = 0; i < 6; i++)
     for (PetscInt j = 0; j < 6; j++) {
@@ -582,9 +582,39 @@ static PetscErrorCode TestPointMass(void)
   /* a rank-deficient (thin rod) tensor is admissible; NULL is no inertia */
   {
     const PetscReal rod[9] = {0, 0, 0, 0, 1, 0, 0, 0, 1};
-    PetscCall(CmsElemPointMass(1.0, rod, Me));
-    PetscCall(CmsElemPointMass(1.0, NULL, Me));
+    PetscCall(CmsElemPointMass(1.0, rod, NULL, Me));
+    PetscCall(CmsElemPointMass(1.0, NULL, NULL, Me));
     CHECK(Me[21] == 0 && Me[0] == 1.0, "point mass: NULL inertia");
+  }
+  /* offset mass centre r: for every rigid motion q = (u, theta) of the node the kinetic energy
+     x2 is m |u + theta x r|^2 + theta . I_c theta (the mass centre moves rigidly with the node) */
+  {
+    const PetscReal r[3] = {0.7, -0.4, 1.3};
+    PetscReal       worst = 0, Mo[36];
+    PetscCall(CmsElemPointMass(m, Iq, r, Mo));
+    CHECK(AsymRatio(6, Mo) == 0, "offset point mass: Me not symmetric");
+    for (PetscInt t = 0; t < 8; t++) {
+      PetscReal q[6], v[3], e = 0;
+      for (PetscInt k = 0; k < 6; k++) q[k] = PetscSinReal(1.0 + 3.1 * t + 1.7 * k);
+      v[0] = q[0] + q[4] * r[2] - q[5] * r[1];
+      v[1] = q[1] + q[5] * r[0] - q[3] * r[2];
+      v[2] = q[2] + q[3] * r[1] - q[4] * r[0];
+      for (PetscInt i = 0; i < 3; i++) {
+        e += m * v[i] * v[i];
+        for (PetscInt j = 0; j < 3; j++) e += q[3 + i] * Iq[3 * i + j] * q[3 + j];
+      }
+      worst = PetscMax(worst, PetscAbsReal(Quadratic(6, Mo, q) - e) / e);
+    }
+    CHECK(worst <= 1e-14, "offset point mass: kinetic energy of rigid motions off by %g (relative)", (double)worst);
+    /* hand values, r = (1, 0, 0), m = 2, no inertia: u_y couples to theta_z (+m), u_z to theta_y
+       (-m); the rotational block is m diag(0, 1, 1) */
+    {
+      const PetscReal r1[3] = {1, 0, 0};
+      PetscCall(CmsElemPointMass(2.0, NULL, r1, Mo));
+      CHECK(Mo[1 * 6 + 5] == 2.0 && Mo[5 * 6 + 1] == 2.0 && Mo[2 * 6 + 4] == -2.0 && Mo[4 * 6 + 2] == -2.0 && Mo[0 * 6 + 4] == 0 && Mo[0 * 6 + 5] == 0, "offset point mass: coupling terms");
+      CHECK(Mo[3 * 6 + 3] == 0 && Mo[4 * 6 + 4] == 2.0 && Mo[5 * 6 + 5] == 2.0 && Mo[4 * 6 + 5] == 0, "offset point mass: parallel-axis terms");
+    }
+    PetscCall(PetscPrintf(PETSC_COMM_SELF, "  point mass with an offset centre: kinetic energy of rigid motions to %g, hand entries exact\n", (double)worst));
   }
   PetscCall(PetscPrintf(PETSC_COMM_SELF, "  point mass: symmetric, blocks m I3 and the inertia tensor exact (max difference %g)\n", (double)err));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -659,11 +689,11 @@ static PetscErrorCode TestErrors(void)
   PetscCall(ExpectError("nu = -1", ierr, "Poisson ratio"));
   {
     const PetscReal Iq[9] = {2, 0.1, 0, 0.1, 3, 0, 0, 0, 4}, Ia[9] = {2, 0.1, 0, 0.2, 3, 0, 0, 0, 4}, In[9] = {1, 2, 0, 2, 1, 0, 0, 0, 1};
-    ierr = CmsElemPointMass(-1.0, Iq, Mp);
+    ierr = CmsElemPointMass(-1.0, Iq, NULL, Mp);
     PetscCall(ExpectError("point mass m < 0", ierr, "must be non-negative"));
-    ierr = CmsElemPointMass(1.0, Ia, Mp);
+    ierr = CmsElemPointMass(1.0, Ia, NULL, Mp);
     PetscCall(ExpectError("inertia not symmetric", ierr, "not symmetric"));
-    ierr = CmsElemPointMass(1.0, In, Mp);
+    ierr = CmsElemPointMass(1.0, In, NULL, Mp);
     PetscCall(ExpectError("inertia indefinite", ierr, "not positive semi-definite"));
   }
   PetscCall(PetscPopErrorHandler());

@@ -96,7 +96,7 @@ PetscErrorCode CmsModelElementMatrices(CmsModel model, PetscInt e, PetscReal Ke[
   case CMS_ELEM_POINT: {
     const CmsPointMassGroup *p = &parts.pm[el.prop[e]];
     PetscReal                M6[36];
-    PetscCall(CmsElemPointMass(p->m, p->inertia, M6));
+    PetscCall(CmsElemPointMass(p->m, p->inertia, p->offset, M6));
     for (PetscInt i = 0; i < nk; i++)
       for (PetscInt j = 0; j < nk; j++) {
         if (Ke) Ke[i * nk + j] = 0;

@@ -206,7 +206,7 @@ PetscErrorCode CmsElemBeamMatrices(const PetscReal x[6], const CmsMaterial *mat,
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode CmsElemPointMass(PetscReal m, const PetscReal inertia[9], PetscReal Me[])
+PetscErrorCode CmsElemPointMass(PetscReal m, const PetscReal inertia[9], const PetscReal offset[3], PetscReal Me[])
 {
   PetscReal Is[9] = {0.0};
 
@@ -234,6 +234,20 @@ PetscErrorCode CmsElemPointMass(PetscReal m, const PetscReal inertia[9], PetscRe
   for (PetscInt i = 0; i < 3; i++) {
     Me[i * 6 + i] = m;
     for (PetscInt j = 0; j < 3; j++) Me[(3 + i) * 6 + 3 + j] = Is[3 * i + j];
+  }
+  if (offset) {
+    /* the mass centre at x_node + r moves rigidly with the node: u_c = u + theta x r = T q,
+       T = [I, -[r]x; 0, I]; M = T^T blockdiag(m I, I_c) T = [m I, -m [r]x; m [r]x, I_c + m (|r|^2 I - r r^T)]
+       (the parallel-axis theorem in the rotation block) */
+    const PetscReal *r  = offset, rr = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    const PetscReal  R[9] = {0, -r[2], r[1], r[2], 0, -r[0], -r[1], r[0], 0}; /* [r]x */
+    for (PetscInt k = 0; k < 3; k++) PetscCheck(PetscIsNormalReal(r[k] + 1), PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "point mass offset component %" PetscInt_FMT " is not a finite number", k + 1);
+    for (PetscInt i = 0; i < 3; i++)
+      for (PetscInt j = 0; j < 3; j++) {
+        Me[i * 6 + 3 + j] = -m * R[3 * i + j];
+        Me[(3 + i) * 6 + j] = m * R[3 * i + j];
+        Me[(3 + i) * 6 + 3 + j] += m * ((i == j ? rr : 0) - r[i] * r[j]);
+      }
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

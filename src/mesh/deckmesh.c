@@ -64,6 +64,17 @@ static PetscErrorCode SpiderName(const CmsDeck *d, PetscInt s, char name[], size
   PetscFunctionReturn(0);
 }
 
+/* The distinct weights of RBE3 e, ascending (*nd of them in wd[e->n]); the RBE3's weight group k
+   (its nodes of weight wd[k]) is the mesh group "rbe3:<EID>/w<k+1>" when *nd > 1. */
+static PetscErrorCode Rbe3DistinctWeights(const CmsDeckRbe3 *e, PetscReal wd[], PetscInt *nd)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscArraycpy(wd, e->w, e->n));
+  *nd = e->n;
+  PetscCall(PetscSortRemoveDupsReal(nd, wd));
+  PetscFunctionReturn(0);
+}
+
 /* Beams of one property share a section; the model also gives a beam group one orientation
    vector, so the beams of a property fall into classes of equal orientation direction (v
    normalized, within round-off): cls[b] for every beam b (index into deck->beams), ncls[p] per
@@ -357,6 +368,23 @@ static PetscErrorCode MeshGroups(const CmsDeck *d, const DeckRoles *r, const Pet
     PetscCall(PetscFree(mask));
   }
   PetscCall(PetscFree(src));
+  /* derived: the weight groups of the RBE3s with unequal weights */
+  for (PetscInt i = 0; i < d->nrbe3; i++) {
+    const CmsDeckRbe3 *e = &d->rbe3[i];
+    PetscReal         *wd;
+    PetscInt           nd;
+    PetscCall(PetscMalloc1(e->n, &wd));
+    PetscCall(Rbe3DistinctWeights(e, wd, &nd));
+    for (PetscInt k = 0; k < nd && nd > 1; k++) {
+      char     name[CMS_NAME_LEN];
+      PetscInt nn = 0;
+      for (PetscInt j = 0; j < e->n; j++)
+        if (e->w[j] == wd[k] && r->mesh[e->nodes[j]] >= 0) buf[nn++] = r->mesh[e->nodes[j]];
+      PetscCall(PetscSNPrintf(name, sizeof(name), "rbe3:%" PetscInt_FMT "/w%" PetscInt_FMT, e->id, k + 1));
+      PetscCall(AddGroup(mesh, &cap, name, 0, nn, buf, 0));
+    }
+    PetscCall(PetscFree(wd));
+  }
   for (PetscInt q = 0; q < d->nmasses; q++) {
     PetscInt n = d->masses[q].node;
     if (r->mesh[n] >= 0 && r->spider[n] < 0) {
@@ -592,7 +620,9 @@ static PetscErrorCode ShellOptions(const CmsDeck *d, PetscInt p, PetscReal wtmas
 }
 
 /* RBE2 s (all dependents follow the independent node rigidly) or RBE3 (the reference node moves
-   with the equally weighted least-squares fit of the nodes' translations) as a spider. */
+   with the weighted least-squares fit of the nodes' translations) as a spider; an RBE3 with
+   unequal weights gets its weight groups (one per distinct weight; a node listed in several
+   groups weighs their sum, as in the least-squares sum over the card's entries). */
 static PetscErrorCode SpiderOptions(const CmsDeck *d, const DeckRoles *r, PetscInt s, Text *o, Text *spiders)
 {
   char          g[64], on[CMS_NAME_LEN];
@@ -618,35 +648,48 @@ static PetscErrorCode SpiderOptions(const CmsDeck *d, const DeckRoles *r, PetscI
     if (e->refc != MASK_ALL) PetscCall(Fail(d, src, "RBE3 %" PetscInt_FMT ": REFC = %" PetscInt_FMT "; only REFC 123456 is supported", e->id, e->refc));
     for (PetscInt k = 0; k < e->n; k++) {
       PetscInt c = e->comp[k] & (r->rot[e->nodes[k]] ? MASK_ALL : MASK_TRAN);
-      if (c != MASK_TRAN) PetscCall(Fail(d, src, "RBE3 %" PetscInt_FMT ": components %" PetscInt_FMT " of node %" PetscInt_FMT "; only the translations (C = 123) of the weighted nodes are supported", e->id, e->comp[k], d->node_id[e->nodes[k]]));
-      if (e->w[k] != e->w[0]) PetscCall(Fail(d, src, "RBE3 %" PetscInt_FMT ": weights %g and %g differ; only equal weights are supported", e->id, (double)e->w[0], (double)e->w[k]));
+      char dig[8];
+      MaskDigits(e->comp[k], dig);
+      if (c != MASK_TRAN) PetscCall(Fail(d, src, "RBE3 %" PetscInt_FMT ": components %s of node %" PetscInt_FMT "; only the translations (C = 123) of the weighted nodes are supported (other Ci, and rotations of the weighted nodes, are not)", e->id, dig, d->node_id[e->nodes[k]]));
     }
     PetscCall(TextAdd(spiders, "%s%s:rbe3", spiders->len ? "," : "", g));
+    {
+      PetscReal *wd;
+      PetscInt   nd;
+      PetscCall(PetscMalloc1(e->n, &wd));
+      PetscCall(Rbe3DistinctWeights(e, wd, &nd));
+      if (nd > 1) PetscCall(TextAdd(o, "-spider_%s_weights ", on));
+      for (PetscInt k = 0; k < nd && nd > 1; k++) PetscCall(TextAdd(o, "%s%s/w%" PetscInt_FMT ":%.17g%s", k ? "," : "", g, k + 1, (double)wd[k], k + 1 < nd ? "" : "\n"));
+      PetscCall(PetscFree(wd));
+    }
   }
   if (r->mesh[n] >= 0) PetscCall(TextAdd(o, "-spider_%s_node %" PetscInt_FMT "\n", on, d->node_id[n]));
   else PetscCall(TextAdd(o, "-spider_%s_point %.17g,%.17g,%.17g\n", on, (double)d->node_x[3 * n], (double)d->node_x[3 * n + 1], (double)d->node_x[3 * n + 2]));
   PetscFunctionReturn(0);
 }
 
-/* CONM2 q as a point mass on its node (or on the spider of which the node is the independent node). */
+/* CONM2 q as a point mass on its node (or on the spider of which the node is the independent node),
+   its mass centre at the card's offset, rigidly tied to the node. */
 static PetscErrorCode MassOptions(const CmsDeck *d, const DeckRoles *r, PetscInt q, PetscReal wtmass, Text *o, Text *pms)
 {
   const CmsDeckMass *m = &d->masses[q];
   char               g[64], on[CMS_NAME_LEN];
-  PetscBool          inertia = PETSC_FALSE;
+  PetscBool          inertia = PETSC_FALSE, offset = PETSC_FALSE;
 
   PetscFunctionBeginUser;
-  for (PetscInt c = 0; c < 3; c++)
-    if (m->offset[c] != 0) PetscCall(Fail(d, m->src, "CONM2 %" PetscInt_FMT ": offset of the mass centre (X1, X2, X3 = %g, %g, %g) is not supported: a point mass sits on its node", m->id, (double)m->x_card[0], (double)m->x_card[1], (double)m->x_card[2]));
+  for (PetscInt c = 0; c < 3; c++) offset = (PetscBool)(offset || m->offset[c] != 0);
   for (PetscInt k = 0; k < 9; k++) inertia = (PetscBool)(inertia || m->inertia[k] != 0);
   if (r->spider[m->node] >= 0) PetscCall(SpiderName(d, r->spider[m->node], g, sizeof(g)));
   else if (r->mesh[m->node] >= 0) PetscCall(PetscSNPrintf(g, sizeof(g), "conm2:%" PetscInt_FMT, m->id));
   else PetscCall(Fail(d, m->src, "CONM2 %" PetscInt_FMT ": node %" PetscInt_FMT " belongs to no element and is no RBE2/RBE3 independent node, so the mass would act on nothing", m->id, d->node_id[m->node]));
   if (inertia && !r->rot[m->node]) PetscCall(Fail(d, m->src, "CONM2 %" PetscInt_FMT ": rotary inertia on node %" PetscInt_FMT ", which has no rotational DOF (a node of solid elements only); put the mass on an RBE2/RBE3 independent node or a beam node", m->id, d->node_id[m->node]));
+  if (offset && !r->rot[m->node]) PetscCall(Fail(d, m->src, "CONM2 %" PetscInt_FMT ": the mass centre is offset from node %" PetscInt_FMT " (X1, X2, X3 = %g, %g, %g), which has no rotational DOF to carry it (a node of solid elements only); put the mass on an RBE2/RBE3 independent node, a beam or a shell node", m->id, d->node_id[m->node], (double)m->x_card[0], (double)m->x_card[1], (double)m->x_card[2]));
   On(g, on);
   PetscCall(TextAdd(pms, "%s%s", pms->len ? "," : "", g));
   PetscCall(TextAdd(o, "-pointmass_%s_m %.17g\n", on, (double)(m->m * wtmass)));
-  /* the model's inertia option: tensor entries Ixx, Iyy, Izz, Ixy, Iyz, Ixz about the node */
+  /* the model's options: the offset of the mass centre from the node in basic axes; the inertia
+     tensor entries Ixx, Iyy, Izz, Ixy, Iyz, Ixz about the mass centre (basic axes) */
+  if (offset) PetscCall(TextAdd(o, "-pointmass_%s_offset %.17g,%.17g,%.17g\n", on, (double)m->offset[0], (double)m->offset[1], (double)m->offset[2]));
   if (inertia) PetscCall(TextAdd(o, "-pointmass_%s_inertia %.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", on, (double)(wtmass * m->inertia[0]), (double)(wtmass * m->inertia[4]), (double)(wtmass * m->inertia[8]), (double)(wtmass * m->inertia[1]), (double)(wtmass * m->inertia[5]), (double)(wtmass * m->inertia[2])));
   PetscFunctionReturn(0);
 }

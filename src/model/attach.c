@@ -41,6 +41,61 @@ static PetscErrorCode GetGroupRealArray(const char prefix[], const char group[],
   PetscFunctionReturn(0);
 }
 
+/* -spider_<group>_weights of spider i: uniform, area, or a list of weight groups g1:w1,g2:w2,...
+   (a node's weight is the sum of the weights of the groups it is in; the weight follows the last
+   colon, so that group names may hold colons). */
+static PetscErrorCode SpiderWeightsSetFromOptions(CmsModel model, PetscInt i)
+{
+  CmsSpider     *sp = &model->spiders[i];
+  const PetscInt cap = 65536;
+  char           on[CMS_NAME_LEN], opt[CMS_NAME_LEN + 64], **v;
+  PetscInt       n = cap + 1; /* room for one more: a value too many is an error, not dropped */
+  PetscBool      got, uni = PETSC_TRUE, area = PETSC_FALSE;
+
+  PetscFunctionBeginUser;
+  sp->weights = CMS_RBE3_UNIFORM;
+  CmsOptionName(sp->group, on, sizeof(on));
+  PetscCall(PetscSNPrintf(opt, sizeof(opt), "-spider_%s_weights", on));
+  PetscCall(PetscMalloc1(n, &v));
+  PetscCall(PetscOptionsGetStringArray(NULL, NULL, opt, v, &n, &got));
+  if (!got) {
+    PetscCall(PetscFree(v));
+    PetscFunctionReturn(0);
+  }
+  if (n == 1) {
+    PetscCall(PetscStrcasecmp(v[0], "uniform", &uni));
+    PetscCall(PetscStrcasecmp(v[0], "area", &area));
+  } else uni = PETSC_FALSE;
+  if (uni || area) sp->weights = area ? CMS_RBE3_AREA : CMS_RBE3_UNIFORM;
+  else {
+    CmsRbe3WeightGroup *ng;
+    PetscCheck(n <= cap, model->comm, PETSC_ERR_USER_INPUT, "%s: more than %" PetscInt_FMT " weight groups", opt, cap);
+    PetscCall(PetscMalloc1(model->nrbe3w + n, &ng));
+    if (model->nrbe3w) PetscCall(PetscArraycpy(ng, model->rbe3w, model->nrbe3w));
+    PetscCall(PetscFree(model->rbe3w));
+    model->rbe3w = ng;
+    for (PetscInt k = 0; k < n; k++) {
+      CmsRbe3WeightGroup *g     = &model->rbe3w[model->nrbe3w++];
+      char               *colon = strrchr(v[k], ':'), *end = NULL;
+      PetscCheck(colon || n > 1, model->comm, PETSC_ERR_USER_INPUT, "%s %s: unknown RBE3 weighting (use uniform, area, or a list of weight groups g1:w1,g2:w2,...)", opt, v[k]);
+      if (colon) {
+        *colon = 0;
+        g->w   = strtod(colon + 1, &end);
+      }
+      PetscCheck(colon && colon > v[k] && end != colon + 1 && !*end, model->comm, PETSC_ERR_USER_INPUT, "%s: entry %" PetscInt_FMT " \"%s%s%s\" is not group:weight (give uniform, area, or a list of weight groups g1:w1,g2:w2,...)", opt, k + 1, v[k], colon ? ":" : "", colon ? colon + 1 : "");
+      PetscCheck(g->w >= 0 && PetscIsNormalReal(g->w + 1), model->comm, PETSC_ERR_USER_INPUT, "%s: weight %s of group \"%s\" is negative or not a finite number", opt, colon + 1, v[k]);
+      PetscCheck(strlen(v[k]) < CMS_NAME_LEN, model->comm, PETSC_ERR_USER_INPUT, "%s: group name \"%s\" too long", opt, v[k]);
+      PetscCall(PetscStrncpy(g->group, v[k], CMS_NAME_LEN));
+      g->spider = i;
+    }
+    sp->weights = CMS_RBE3_GROUPS;
+  }
+  for (PetscInt k = 0; k < n; k++) PetscCall(PetscFree(v[k]));
+  PetscCall(PetscFree(v));
+  PetscCheck(sp->type == CMS_SPIDER_RBE3, model->comm, PETSC_ERR_USER_INPUT, "%s: weights apply to RBE3 spiders only (-spider %s:rbe3)", opt, sp->group);
+  PetscFunctionReturn(0);
+}
+
 /* Names (before the mesh is read): -spider, -beams, -pointmass. */
 PetscErrorCode CmsModelAttachmentsSetFromOptions(CmsModel model)
 {
@@ -50,7 +105,7 @@ PetscErrorCode CmsModelAttachmentsSetFromOptions(CmsModel model)
 
   PetscFunctionBeginUser;
   PetscOptionsBegin(model->comm, NULL, "flexcms attachments, beams, point masses", NULL);
-  PetscCall(PetscOptionsStringArray("-spider", "Spiders: group[:rbe2|rbe3],...: a 6-DOF attachment node tied rigidly (rbe2) or by the weighted average (rbe3, -spider_<group>_weights uniform|area) to the group's nodes (-spider_<group>_point x,y,z or -spider_<group>_node tag; default: the (weighted) centroid)", NULL, specs, &n, &set));
+  PetscCall(PetscOptionsStringArray("-spider", "Spiders: group[:rbe2|rbe3],...: a 6-DOF attachment node tied rigidly (rbe2) or by the weighted average (rbe3, -spider_<group>_weights uniform|area|g1:w1,g2:w2,...) to the group's nodes (-spider_<group>_point x,y,z or -spider_<group>_node tag; default: the (weighted) centroid)", NULL, specs, &n, &set));
   if (set) {
     PetscCall(PetscFree(model->spiders));
     PetscCall(PetscCalloc1(n, &model->spiders));
@@ -92,7 +147,7 @@ PetscErrorCode CmsModelAttachmentsSetFromOptions(CmsModel model)
     }
   }
   n = 256;
-  PetscCall(PetscOptionsStringArray("-pointmass", "Point-mass groups: mass -pointmass_<group>_m and inertia -pointmass_<group>_inertia Ixx,Iyy,Izz,Ixy,Iyz,Ixz on every node of the group", NULL, specs, &n, &set));
+  PetscCall(PetscOptionsStringArray("-pointmass", "Point-mass groups: mass -pointmass_<group>_m, inertia -pointmass_<group>_inertia Ixx,Iyy,Izz,Ixy,Iyz,Ixz about the mass centre and its offset from the node -pointmass_<group>_offset x,y,z, on every node of the group", NULL, specs, &n, &set));
   if (set) {
     PetscCall(PetscFree(model->pmgroups));
     PetscCall(PetscCalloc1(n, &model->pmgroups));
@@ -105,24 +160,15 @@ PetscErrorCode CmsModelAttachmentsSetFromOptions(CmsModel model)
   PetscOptionsEnd();
 
   /* per-group values */
+  PetscCall(PetscFree(model->rbe3w));
+  model->nrbe3w = 0;
   for (PetscInt i = 0; i < model->nspiders; i++) {
     CmsSpider *sp = &model->spiders[i];
     PetscInt   tag;
     PetscBool  set_node;
 
     PetscCall(GetGroupRealArray("spider", sp->group, "point", 3, sp->x, &sp->has_point));
-    {
-      char      on[CMS_NAME_LEN], opt[CMS_NAME_LEN + 64], wt[32] = "uniform";
-      PetscBool got, uni, area;
-      CmsOptionName(sp->group, on, sizeof(on));
-      PetscCall(PetscSNPrintf(opt, sizeof(opt), "-spider_%s_weights", on));
-      PetscCall(PetscOptionsGetString(NULL, NULL, opt, wt, sizeof(wt), &got));
-      PetscCall(PetscStrcasecmp(wt, "uniform", &uni));
-      PetscCall(PetscStrcasecmp(wt, "area", &area));
-      PetscCheck(uni || area, model->comm, PETSC_ERR_USER_INPUT, "%s %s: unknown RBE3 weighting (use uniform or area)", opt, wt);
-      PetscCheck(!got || sp->type == CMS_SPIDER_RBE3, model->comm, PETSC_ERR_USER_INPUT, "%s: weights apply to RBE3 spiders only (-spider %s:rbe3)", opt, sp->group);
-      sp->weights = area ? CMS_RBE3_AREA : CMS_RBE3_UNIFORM;
-    }
+    PetscCall(SpiderWeightsSetFromOptions(model, i));
     {
       char on[CMS_NAME_LEN], name[CMS_NAME_LEN + 32];
       CmsOptionName(sp->group, on, sizeof(on));
@@ -170,6 +216,8 @@ PetscErrorCode CmsModelAttachmentsSetFromOptions(CmsModel model)
     p->inertia[1] = p->inertia[3] = in[3];
     p->inertia[5] = p->inertia[7] = in[4];
     p->inertia[2] = p->inertia[6] = in[5];
+    p->offset[0] = p->offset[1] = p->offset[2] = 0;
+    PetscCall(GetGroupRealArray("pointmass", p->group, "offset", 3, p->offset, &got));
   }
   PetscFunctionReturn(0);
 }

@@ -293,6 +293,7 @@ PetscErrorCode CmsModelDestroy(CmsModel *model)
   PetscCall(PetscFree2(m->mat, m->mat_name));
   PetscCall(PetscFree2(m->group_name, m->group_dim));
   PetscCall(PetscFree(m->spiders));
+  PetscCall(PetscFree(m->rbe3w));
   PetscCall(PetscFree(m->beamgroups));
   PetscCall(PetscFree(m->shellgroups));
   PetscCall(PetscFree(m->pmgroups));

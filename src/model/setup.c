@@ -89,9 +89,46 @@ static PetscErrorCode NodesCreate(CmsModel model, RootBuild *B)
   PetscFunctionReturn(0);
 }
 
-/* RBE3 weights of the group's nodes (in group order): 1 each, or the tributary area: every solid
-   element face and every shell element whose nodes are all in the group shares its (flat,
-   corner-node) area equally among its nodes. */
+/* RBE3 weights from weight groups (CMS_RBE3_GROUPS): every node of a weight group adds the
+   group's weight; each weight group lies in the spider's group and covers its nodes together
+   with the others. pos: position of a mesh node in grp. */
+static PetscErrorCode Rbe3GroupWeights(CmsModel model, const CmsMesh *mesh, PetscInt s, const CmsGroup *grp, const PetscInt in_sp[], const PetscInt pos[], PetscReal w[])
+{
+  const CmsSpider *sp = &model->spiders[s];
+  PetscBool       *covered;
+  PetscInt         missing = -1;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscCalloc1(PetscMax(grp->nnodes, 1), &covered));
+  for (PetscInt q = 0; q < model->nrbe3w; q++) {
+    const CmsRbe3WeightGroup *wg = &model->rbe3w[q];
+    PetscInt                  g, outside = -1;
+    if (wg->spider != s) continue;
+    PetscCall(CmsMeshFindGroup(mesh, wg->group, &g));
+    if (g < 0) PetscCall(PetscFree(covered));
+    PetscCheck(g >= 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "-spider_%s_weights: weight group \"%s\" is not a physical group of mesh %s", sp->group, wg->group, model->mesh_path);
+    for (PetscInt k = 0; k < mesh->groups[g].nnodes; k++) {
+      PetscInt n = mesh->groups[g].nodes[k];
+      if (in_sp[n] != s) {
+        outside = n;
+        break;
+      }
+      w[pos[n]] += wg->w;
+      covered[pos[n]] = PETSC_TRUE;
+    }
+    if (outside >= 0) PetscCall(PetscFree(covered));
+    PetscCheck(outside < 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "-spider_%s_weights: node %" PetscInt_FMT " of weight group \"%s\" is not in the spider's group \"%s\"", sp->group, outside < 0 ? 0 : mesh->node_ids[outside], wg->group, sp->group);
+  }
+  for (PetscInt k = 0; k < grp->nnodes && missing < 0; k++)
+    if (!covered[k]) missing = grp->nodes[k];
+  PetscCall(PetscFree(covered));
+  PetscCheck(missing < 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "-spider_%s_weights: node %" PetscInt_FMT " of the spider's group is in none of its weight groups", sp->group, missing < 0 ? 0 : mesh->node_ids[missing]);
+  PetscFunctionReturn(0);
+}
+
+/* RBE3 weights of the group's nodes (in group order): 1 each, the weight groups' sums, or the
+   tributary area: every solid element face and every shell element whose nodes are all in the
+   group shares its (flat, corner-node) area equally among its nodes. */
 static PetscErrorCode Rbe3Weights(CmsModel model, const CmsMesh *mesh, PetscInt s, const CmsGroup *grp, const PetscInt in_sp[], PetscReal w[])
 {
   const CmsSpider *sp = &model->spiders[s];
@@ -103,6 +140,12 @@ static PetscErrorCode Rbe3Weights(CmsModel model, const CmsMesh *mesh, PetscInt 
   if (sp->weights == CMS_RBE3_UNIFORM) PetscFunctionReturn(0);
   PetscCall(PetscMalloc1(mesh->nnodes, &pos));
   for (PetscInt k = 0; k < grp->nnodes; k++) pos[grp->nodes[k]] = k;
+  if (sp->weights == CMS_RBE3_GROUPS) {
+    PetscErrorCode ierr = Rbe3GroupWeights(model, mesh, s, grp, in_sp, pos, w);
+    PetscCall(PetscFree(pos));
+    PetscCall(ierr);
+    PetscFunctionReturn(0);
+  }
   for (PetscInt e = 0; e < mesh->nelems; e++) {
     const PetscInt *en = &mesh->elem_nodes[mesh->elem_ptr[e]];
     PetscInt        nf, nc[6], nfn[6], fn[6][8];
@@ -254,11 +297,12 @@ static PetscErrorCode PointMasses(CmsModel model, RootBuild *B)
   PetscFunctionBeginUser;
   for (PetscInt q = 0; q < model->npmgroups; q++) {
     PetscInt        g, s;
-    PetscBool       inertia = PETSC_FALSE;
+    PetscBool       inertia = PETSC_FALSE, offset = PETSC_FALSE;
     const CmsGroup *grp;
 
     PetscCall(FindGroup(model, mesh, model->pmgroups[q].group, "-pointmass", &g));
     for (PetscInt k = 0; k < 9; k++) inertia = (PetscBool)(inertia || model->pmgroups[q].inertia[k] != 0);
+    for (PetscInt k = 0; k < 3; k++) offset = (PetscBool)(offset || model->pmgroups[q].offset[k] != 0);
     PetscCall(SpiderOfGroup(model, model->pmgroups[q].group, &s));
     if (s >= 0) {
       PetscCheck(B->pm_of[B->sp_node[s]] < 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "node %" PetscInt_FMT " has two point masses", B->ids[B->sp_node[s]]);
@@ -272,6 +316,7 @@ static PetscErrorCode PointMasses(CmsModel model, RootBuild *B)
       PetscInt n = grp->nodes[k];
       PetscCheck(B->pm_of[n] < 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "node %" PetscInt_FMT " has two point masses", B->ids[n]);
       PetscCheck(!inertia || B->ncomp[n] == 6, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "point-mass group \"%s\": node %" PetscInt_FMT " has no rotational DOF for the inertia (put the mass on a beam or spider node)", model->pmgroups[q].group, B->ids[n]);
+      PetscCheck(!offset || B->ncomp[n] == 6, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "point-mass group \"%s\": node %" PetscInt_FMT " has no rotational DOF to carry the offset mass centre (put the mass on a beam, shell or spider node)", model->pmgroups[q].group, B->ids[n]);
       PetscCheck(B->dep[n] < 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "point-mass group \"%s\": node %" PetscInt_FMT " depends on a spider; put the mass on the spider (-pointmass <spider group>)", model->pmgroups[q].group, B->ids[n]);
       B->pm_of[n] = q;
       B->npoints++;

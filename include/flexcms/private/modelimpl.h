@@ -8,6 +8,13 @@ typedef struct {
   PetscInt mask; /* bit c set: component c is fixed */
 } CmsSupport;
 
+/* One weight group of an RBE3 spider: every node of the mesh group adds w to its weight. */
+typedef struct {
+  PetscInt  spider;
+  char      group[CMS_NAME_LEN];
+  PetscReal w;
+} CmsRbe3WeightGroup;
+
 struct _p_CmsModel {
   MPI_Comm comm;
   /* options */
@@ -23,6 +30,8 @@ struct _p_CmsModel {
   char (*interfaces)[CMS_NAME_LEN];
   PetscInt           nspiders;
   CmsSpider         *spiders;
+  PetscInt           nrbe3w;  /* weight groups of the RBE3 spiders with CMS_RBE3_GROUPS weights */
+  CmsRbe3WeightGroup *rbe3w;
   PetscInt           nbeamgroups;
   CmsBeamGroup      *beamgroups;
   PetscInt           npmgroups;
