@@ -524,11 +524,14 @@ static PetscErrorCode SortedPerm(PetscInt n, const PetscInt ids[], PetscInt **pe
 
   PetscFunctionBeginUser;
   PetscCall(PetscMalloc1(n, perm));
-  PetscCall(PetscMalloc1(n, &key));
-  for (PetscInt i = 0; i < n; i++) {
-    (*perm)[i] = i;
-    key[i]     = ids[i];
+  for (PetscInt i = 0; i < n; i++) (*perm)[i] = i;
+  {
+    PetscInt i = 1;
+    while (i < n && ids[i] > ids[i - 1]) i++;
+    if (i >= n) PetscFunctionReturn(0); /* strictly ascending already (the usual deck) */
   }
+  PetscCall(PetscMalloc1(n, &key));
+  for (PetscInt i = 0; i < n; i++) key[i] = ids[i];
   /* PetscSortIntWithArray is not stable: sort (id, index) via a second pass on equal runs */
   PetscCall(PetscSortIntWithArray(n, key, *perm));
   for (PetscInt i = 0; i < n;) {
@@ -541,10 +544,15 @@ static PetscErrorCode SortedPerm(PetscInt n, const PetscInt ids[], PetscInt **pe
   PetscFunctionReturn(0);
 }
 
-/* Binary search in a sorted permutation. */
+/* Binary search in a sorted permutation, after one guess: with ids numbered without gaps from
+   the smallest (the usual deck) the id's rank is id - smallest. */
 static PetscInt Lookup(PetscInt n, const PetscInt ids[], const PetscInt perm[], PetscInt id)
 {
   PetscInt lo = 0, hi = n - 1;
+  if (n > 0) {
+    PetscInt64 g = (PetscInt64)id - ids[perm[0]];
+    if (g >= 0 && g < n && ids[perm[g]] == id) return perm[g];
+  }
   while (lo <= hi) {
     PetscInt mid = lo + (hi - lo) / 2, v = ids[perm[mid]];
     if (v == id) return perm[mid];
@@ -1064,6 +1072,27 @@ static PetscErrorCode ListAdd(PetscInt **arr, PetscInt *cnt, PetscInt *cap, Pets
   PetscFunctionReturn(0);
 }
 
+/* Sort and remove duplicates of a list of indices in [0, range): nothing to do when it is
+   strictly ascending (the usual set), marks when it is long, else a sort. */
+static PetscErrorCode SortUnique(PetscInt *n, PetscInt a[], PetscInt range)
+{
+  PetscInt i = 1;
+
+  PetscFunctionBeginUser;
+  while (i < *n && a[i] > a[i - 1]) i++;
+  if (i >= *n) PetscFunctionReturn(0);
+  if (*n > range / 8) {
+    PetscBool *mark;
+    PetscCall(PetscCalloc1(PetscMax(range, 1), &mark));
+    for (PetscInt k = 0; k < *n; k++) mark[a[k]] = PETSC_TRUE;
+    *n = 0;
+    for (PetscInt k = 0; k < range; k++)
+      if (mark[k]) a[(*n)++] = k;
+    PetscCall(PetscFree(mark));
+  } else PetscCall(PetscSortRemoveDupsInt(n, a));
+  PetscFunctionReturn(0);
+}
+
 /* Append a finished set (lists taken over; sorted unique here; element nodes added). */
 static PetscErrorCode AddSet(DeckBuilder *b, PetscInt *cap, const char name[], SetLists *l, CmsDeckSource src)
 {
@@ -1071,12 +1100,23 @@ static PetscErrorCode AddSet(DeckBuilder *b, PetscInt *cap, const char name[], S
   CmsDeckSet *s;
 
   PetscFunctionBeginUser;
+  if (l->ne) PetscCall(SortUnique(&l->ne, l->e, d->nelems));
   if (l->ne) {
-    PetscCall(PetscSortRemoveDupsInt(&l->ne, l->e));
+    /* the nodes: the list's and those of the elements, marked, then collected in index order
+       (sorted and unique without a sort) */
+    PetscBool *mark;
+    PetscInt   nn = 0;
+    PetscCall(PetscCalloc1(PetscMax(d->nnodes, 1), &mark));
+    for (PetscInt i = 0; i < l->nn; i++) mark[l->n[i]] = PETSC_TRUE;
     for (PetscInt i = 0; i < l->ne; i++)
-      for (PetscInt k = d->elem_ptr[l->e[i]]; k < d->elem_ptr[l->e[i] + 1]; k++) PetscCall(ListAdd(&l->n, &l->nn, &l->cap_n, d->elem_nodes[k]));
-  }
-  if (l->nn) PetscCall(PetscSortRemoveDupsInt(&l->nn, l->n));
+      for (PetscInt k = d->elem_ptr[l->e[i]]; k < d->elem_ptr[l->e[i] + 1]; k++) mark[d->elem_nodes[k]] = PETSC_TRUE;
+    for (PetscInt n = 0; n < d->nnodes; n++) nn += mark[n];
+    PetscCall(DeckGrow(sizeof(PetscInt), nn, &l->cap_n, (void **)&l->n));
+    l->nn = 0;
+    for (PetscInt n = 0; n < d->nnodes; n++)
+      if (mark[n]) l->n[l->nn++] = n;
+    PetscCall(PetscFree(mark));
+  } else if (l->nn) PetscCall(SortUnique(&l->nn, l->n, d->nnodes));
   PetscCall(DeckGrow(sizeof(*d->sets), d->nsets + 1, cap, (void **)&d->sets));
   s = &d->sets[d->nsets++];
   PetscCall(PetscMemzero(s, sizeof(*s)));

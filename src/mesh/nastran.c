@@ -24,7 +24,10 @@
 
 /* One data field of the current card: text (trimmed) in the card's pool, and its line. */
 typedef struct {
-  PetscInt off, len, line;
+  PetscInt   off, len, line;
+  char       kind; /* typed value, parsed once (FParse): 0 not yet, 'B' blank, 'I' integer, 'R' real, 'S' text */
+  PetscInt64 iv;
+  PetscReal  rv;
 } NasField;
 
 /* A THRU range of node ids (SPC1, ASET1, SET1) expanded over the nodes that exist. */
@@ -121,6 +124,13 @@ static void Printable(const char *s, PetscInt n, char out[48])
   out[k] = 0;
 }
 
+/* Field i as printable text, for messages (evaluated only when a check fails). */
+static const char *FTok(const NasReader *rd, PetscInt i, char out[48])
+{
+  Printable(rd->pool + rd->f[i].off, rd->f[i].len, out);
+  return out;
+}
+
 /* Integer: [+-]digits. */
 static PetscBool ParseInt(const char *s, PetscInt n, PetscInt64 *v)
 {
@@ -182,6 +192,20 @@ static PetscBool ParseReal(const char *s, PetscInt n, PetscReal *v)
   return PETSC_TRUE;
 }
 
+/* The typed value of field i, parsed once per card (the handlers and CardHash share it). */
+static char FParse(NasReader *rd, PetscInt i)
+{
+  NasField *f = &rd->f[i];
+  if (!f->kind) {
+    const char *t = rd->pool + f->off;
+    if (!f->len) f->kind = 'B';
+    else if (ParseInt(t, f->len, &f->iv)) f->kind = 'I';
+    else if (ParseReal(t, f->len, &f->rv)) f->kind = 'R';
+    else f->kind = 'S';
+  }
+  return f->kind;
+}
+
 /* Integer field in [lo, hi]; blank gives def (or is an error when required). */
 static PetscErrorCode FInt(NasReader *rd, PetscInt i, const char *what, PetscBool required, PetscInt def, PetscInt64 lo, PetscInt64 hi, PetscInt *v)
 {
@@ -194,13 +218,12 @@ static PetscErrorCode FInt(NasReader *rd, PetscInt i, const char *what, PetscBoo
     *v = def;
     PetscFunctionReturn(0);
   }
-  Printable(FText(rd, i), rd->f[i].len, tok);
-  if (!ParseInt(FText(rd, i), rd->f[i].len, &val)) {
-    PetscReal r;
-    NasCheck(rd, !ParseReal(FText(rd, i), rd->f[i].len, &r), i, "%s must be an integer, found the real '%s'", what, tok);
-    NasCheck(rd, PETSC_FALSE, i, "%s: expected an integer, found '%s'", what, tok);
+  if (FParse(rd, i) != 'I') {
+    NasCheck(rd, rd->f[i].kind != 'R', i, "%s must be an integer, found the real '%s'", what, FTok(rd, i, tok));
+    NasCheck(rd, PETSC_FALSE, i, "%s: expected an integer, found '%s'", what, FTok(rd, i, tok));
   }
-  NasCheck(rd, val >= lo && val <= hi, i, "%s = %s out of range [%" PetscInt64_FMT ", %" PetscInt64_FMT "]", what, tok, lo, hi);
+  val = rd->f[i].iv;
+  NasCheck(rd, val >= lo && val <= hi, i, "%s = %s out of range [%" PetscInt64_FMT ", %" PetscInt64_FMT "]", what, FTok(rd, i, tok), lo, hi);
   *v = (PetscInt)val;
   PetscFunctionReturn(0);
 }
@@ -208,8 +231,7 @@ static PetscErrorCode FInt(NasReader *rd, PetscInt i, const char *what, PetscBoo
 /* Real field; blank gives def (or is an error when required). */
 static PetscErrorCode FReal(NasReader *rd, PetscInt i, const char *what, PetscBool required, PetscReal def, PetscReal *v)
 {
-  char       tok[48];
-  PetscInt64 iv;
+  char tok[48];
 
   PetscFunctionBeginUser;
   if (FBlank(rd, i)) {
@@ -217,11 +239,11 @@ static PetscErrorCode FReal(NasReader *rd, PetscInt i, const char *what, PetscBo
     *v = def;
     PetscFunctionReturn(0);
   }
-  Printable(FText(rd, i), rd->f[i].len, tok);
-  if (!ParseReal(FText(rd, i), rd->f[i].len, v)) {
-    NasCheck(rd, !ParseInt(FText(rd, i), rd->f[i].len, &iv), i, "%s must be a real (with a decimal point), found the integer '%s'", what, tok);
-    NasCheck(rd, PETSC_FALSE, i, "%s: expected a real number, found '%s'", what, tok);
+  if (FParse(rd, i) != 'R') {
+    NasCheck(rd, rd->f[i].kind != 'I', i, "%s must be a real (with a decimal point), found the integer '%s'", what, FTok(rd, i, tok));
+    NasCheck(rd, PETSC_FALSE, i, "%s: expected a real number, found '%s'", what, FTok(rd, i, tok));
   }
+  *v = rd->f[i].rv;
   PetscFunctionReturn(0);
 }
 
@@ -236,9 +258,8 @@ static PetscErrorCode FComp(NasReader *rd, PetscInt i, const char *what, PetscBo
     NasCheck(rd, !required, i < rd->nf ? i : 0, "%s is required (field %" PetscInt_FMT " is blank)", what, i);
     PetscFunctionReturn(0);
   }
-  Printable(FText(rd, i), rd->f[i].len, tok);
   NasCheck(rd, !(rd->f[i].len == 1 && FText(rd, i)[0] == '0'), i, "%s = 0 (scalar points) is not supported", what);
-  NasCheck(rd, DeckComponents(FText(rd, i), rd->f[i].len, PETSC_FALSE, mask), i, "%s: expected component digits 1-6 (e.g. 123456), found '%s'", what, tok);
+  NasCheck(rd, DeckComponents(FText(rd, i), rd->f[i].len, PETSC_FALSE, mask), i, "%s: expected component digits 1-6 (e.g. 123456), found '%s'", what, FTok(rd, i, tok));
   PetscFunctionReturn(0);
 }
 
@@ -273,31 +294,27 @@ static PetscErrorCode FZero(NasReader *rd, PetscInt i, const char *what, const c
 
 /* Hash of the card's typed values (numbers by value, text upper-case; trailing blanks
    ignored), so that an identical duplicate written differently ("1." vs "1.0") is recognized. */
-static uint64_t CardHash(const NasReader *rd)
+static uint64_t CardHash(NasReader *rd)
 {
   uint64_t h    = DeckHash(DECK_HASH_INIT, rd->name, strlen(rd->name));
   PetscInt last = rd->nf - 1;
 
   while (last > 0 && FBlank(rd, last)) last--;
   for (PetscInt i = 1; i <= last; i++) {
-    const char *s = FText(rd, i);
-    PetscInt    n = rd->f[i].len;
-    PetscInt64  iv;
-    PetscReal   rv;
-    char        tag;
-    if (!n) {
-      tag = 'B';
-      h   = DeckHash(h, &tag, 1);
-    } else if (ParseInt(s, n, &iv)) {
-      tag = 'I';
-      h   = DeckHash(DeckHash(h, &tag, 1), &iv, sizeof(iv));
-    } else if (ParseReal(s, n, &rv)) {
-      tag = 'R';
+    const char *s   = FText(rd, i);
+    PetscInt    n   = rd->f[i].len;
+    char        tag = FParse(rd, i);
+    PetscInt64  iv  = rd->f[i].iv;
+    PetscReal   rv  = rd->f[i].rv;
+    if (tag == 'B') {
+      h = DeckHash(h, &tag, 1);
+    } else if (tag == 'I') {
+      h = DeckHash(DeckHash(h, &tag, 1), &iv, sizeof(iv));
+    } else if (tag == 'R') {
       if (rv == 0) rv = 0; /* -0.0 == 0.0 */
       h = DeckHash(DeckHash(h, &tag, 1), &rv, sizeof(rv));
     } else {
-      tag = 'S';
-      h   = DeckHash(h, &tag, 1);
+      h = DeckHash(h, &tag, 1);
       for (PetscInt k = 0; k < n; k++) {
         char c = (char)toupper((unsigned char)s[k]);
         h      = DeckHash(h, &c, 1);
@@ -1171,6 +1188,7 @@ static PetscErrorCode AddField(NasReader *rd, const char *s, PetscInt n, PetscIn
   rd->f[rd->nf].off       = rd->npool;
   rd->f[rd->nf].len       = n;
   rd->f[rd->nf].line      = line;
+  rd->f[rd->nf].kind      = 0;
   rd->npool += n + 1;
   rd->nf++;
   PetscFunctionReturn(0);
@@ -1186,13 +1204,18 @@ static PetscErrorCode StartCard(NasReader *rd, const char *s, PetscInt n, CmsDec
   PetscCall(FlushCard(rd));
   while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '*')) n--;
   while (n > 0 && s[0] == ' ') s++, n--;
-  Printable(s, n, tok);
   rd->src = src;
   for (k = 0; k < n && k < NAS_NAME_LEN - 1; k++) rd->name[k] = (char)toupper((unsigned char)s[k]);
   rd->name[k] = 0;
   for (PetscInt i = 0; i < n; i++)
-    DeckCheck(rd->b, isalnum((unsigned char)s[i]) && i < 8, src, "'%s' is not a card name", tok);
-  DeckCheck(rd->b, isalpha((unsigned char)s[0]), src, "'%s' is not a card name", tok);
+    if (PetscUnlikely(!isalnum((unsigned char)s[i]) || i >= 8)) {
+      Printable(s, n, tok);
+      DeckCheck(rd->b, PETSC_FALSE, src, "'%s' is not a card name", tok);
+    }
+  if (PetscUnlikely(!isalpha((unsigned char)s[0]))) {
+    Printable(s, n, tok);
+    DeckCheck(rd->b, PETSC_FALSE, src, "'%s' is not a card name", tok);
+  }
   rd->nf    = 1;
   rd->npool = 0;
   rd->f[0].off = rd->f[0].len = 0;
