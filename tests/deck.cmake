@@ -68,3 +68,6 @@ foreach(np 1 2)
   cms_py_test(NAME deck_rbe3_conm2_np${np} SCRIPT test_deck_rbe3_conm2.py ARGS --np ${np})
   set_tests_properties(deck_rbe3_conm2_np${np} PROPERTIES PROCESSORS ${np})
 endforeach()
+# The readers' decimal conversion without strtod (DeckFastReal) equals strtod bit for bit on
+# random decimals, midpoint cases and 17-digit doubles; non-decimals are left to strtod.
+cms_c_test(NAME test_deck_decimal SOURCES test_deck_decimal.c NP 1)

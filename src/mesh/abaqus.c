@@ -110,6 +110,13 @@ static void Printable(const char *s, PetscInt n, char out[48])
   out[k] = 0;
 }
 
+/* Token k as printable text, for messages (evaluated only when a check fails). */
+static const char *TokText(const AbqReader *rd, PetscInt k, char out[48])
+{
+  Printable(rd->tok[k], rd->toklen[k], out);
+  return out;
+}
+
 /* "<file>:<line>: *KEYWORD: " + message */
 #define AbqCheck(rd, cond, src, ...) \
   do { \
@@ -144,13 +151,14 @@ static PetscBool ParseReal(const char *s, PetscInt n, PetscReal *v)
   double val;
 
   if (n <= 0 || n > 60) return PETSC_FALSE;
+  if (DeckFastReal(s, n, v)) return PETSC_TRUE; /* the usual decimal, without strtod */
   for (PetscInt i = 0; i < n; i++) {
     char c = s[i];
-    if (!(isdigit((unsigned char)c) || c == '.' || c == '+' || c == '-' || c == 'e' || c == 'E' || c == 'd' || c == 'D')) return PETSC_FALSE;
+    if (!((c >= '0' && c <= '9') || c == '.' || c == '+' || c == '-' || c == 'e' || c == 'E' || c == 'd' || c == 'D')) return PETSC_FALSE;
     buf[i] = (c == 'd' || c == 'D') ? 'e' : c;
   }
   buf[n] = 0;
-  val    = strtod(buf, &end);
+  val = strtod(buf, &end);
   if (*end || end == buf || !isfinite(val)) return PETSC_FALSE;
   *v = (PetscReal)val;
   return PETSC_TRUE;
@@ -163,9 +171,8 @@ static PetscErrorCode TokInt(AbqReader *rd, PetscInt k, const char *what, PetscI
 
   PetscFunctionBeginUser;
   AbqCheck(rd, k < rd->ntok && rd->toklen[k] > 0, src, "%s is missing (entry %" PetscInt_FMT ")", what, k + 1);
-  Printable(rd->tok[k], rd->toklen[k], t);
-  AbqCheck(rd, ParseInt(rd->tok[k], rd->toklen[k], &val), src, "%s: expected an integer, found '%s'", what, t);
-  AbqCheck(rd, val >= lo && val <= hi, src, "%s = %s out of range [%" PetscInt64_FMT ", %" PetscInt64_FMT "]", what, t, lo, hi);
+  AbqCheck(rd, ParseInt(rd->tok[k], rd->toklen[k], &val), src, "%s: expected an integer, found '%s'", what, TokText(rd, k, t));
+  AbqCheck(rd, val >= lo && val <= hi, src, "%s = %s out of range [%" PetscInt64_FMT ", %" PetscInt64_FMT "]", what, TokText(rd, k, t), lo, hi);
   *v = (PetscInt)val;
   PetscFunctionReturn(0);
 }
@@ -180,8 +187,7 @@ static PetscErrorCode TokReal(AbqReader *rd, PetscInt k, const char *what, Petsc
     *v = def;
     PetscFunctionReturn(0);
   }
-  Printable(rd->tok[k], rd->toklen[k], t);
-  AbqCheck(rd, ParseReal(rd->tok[k], rd->toklen[k], v), src, "%s: expected a number, found '%s'", what, t);
+  AbqCheck(rd, ParseReal(rd->tok[k], rd->toklen[k], v), src, "%s: expected a number, found '%s'", what, TokText(rd, k, t));
   PetscFunctionReturn(0);
 }
 

@@ -3,6 +3,7 @@
    sets), lookups, destroy and the summary. */
 #include <ctype.h>
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -200,11 +201,93 @@ PetscErrorCode DeckGrow(size_t elem_size, PetscInt64 need, PetscInt *cap, void *
 uint64_t DeckHash(uint64_t h, const void *data, size_t n)
 {
   const unsigned char *p = (const unsigned char *)data;
+  /* 8 bytes at a time (FNV-1a on words, with a shift to mix the high bits down), then bytes */
+  for (; n >= 8; n -= 8, p += 8) {
+    uint64_t w;
+    memcpy(&w, p, 8);
+    h ^= w;
+    h *= 1099511628211ULL;
+    h ^= h >> 32;
+  }
   for (size_t i = 0; i < n; i++) {
     h ^= p[i];
     h *= 1099511628211ULL;
   }
   return h;
+}
+
+/* Decimal text to the nearest double without strtod where that is exact and cheap:
+   mantissa m (at most 19 significant digits) times 10^e.
+   - m <= 2^53 and |e| <= 22: m and 10^|e| are doubles, one IEEE multiplication or division
+     rounds correctly (Clinger's fast path);
+   - with x87 extended precision (64-bit significand), |e| <= 27: m and 10^|e| (5^27 < 2^64) are
+     exact and the one operation is within half an extended ulp of the value; rounding that to
+     double gives the double nearest the value unless it lies within one extended ulp of a
+     midpoint between two doubles (the 11 extra bits near 10000000000b), which is left to strtod.
+   Returns PETSC_FALSE when the text is not [+-]digits[.digits][(eEdD)[+-]digits] or the value
+   is not covered (the caller uses strtod). */
+PetscBool DeckFastReal(const char *s, PetscInt n, PetscReal *v)
+{
+  static const double p10[23] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  PetscInt        i = 0, nd = 0, frac = 0, e = 0;
+  uint64_t        m = 0;
+  PetscBool       neg = PETSC_FALSE, point = PETSC_FALSE, digit = PETSC_FALSE;
+
+  if (i < n && (s[i] == '+' || s[i] == '-')) neg = (PetscBool)(s[i++] == '-');
+  for (; i < n; i++) {
+    const char c = s[i];
+    if (c >= '0' && c <= '9') {
+      digit = PETSC_TRUE;
+      if (point) frac++;
+      if (m || c != '0') {
+        if (nd == 19) return PETSC_FALSE;
+        m = 10 * m + (uint64_t)(c - '0');
+        nd++;
+      }
+    } else if (c == '.' && !point) point = PETSC_TRUE;
+    else break;
+  }
+  if (!digit) return PETSC_FALSE;
+  if (i < n) {
+    const char c = s[i++];
+    PetscBool  eneg = PETSC_FALSE;
+    if (c != 'e' && c != 'E' && c != 'd' && c != 'D') return PETSC_FALSE;
+    if (i < n && (s[i] == '+' || s[i] == '-')) eneg = (PetscBool)(s[i++] == '-');
+    if (i >= n) return PETSC_FALSE;
+    for (; i < n; i++) {
+      if (s[i] < '0' || s[i] > '9' || e > 10000) return PETSC_FALSE;
+      e = 10 * e + (s[i] - '0');
+    }
+    if (eneg) e = -e;
+  }
+  e -= frac;
+  if (!m) {
+    *v = neg ? -0.0 : 0.0;
+    return PETSC_TRUE;
+  }
+  if (m <= (1ULL << 53) && e >= -22 && e <= 22) {
+    double d = (double)m;
+    d        = e < 0 ? d / p10[-e] : d * p10[e];
+    *v       = neg ? -d : d;
+    return PETSC_TRUE;
+  }
+#if (defined(__x86_64__) || defined(__i386__)) && LDBL_MANT_DIG == 64
+  if (e >= -27 && e <= 27) {
+    /* 10^k = 2^k 5^k is exact in the 64-bit significand for k <= 27 (5^27 < 2^64) */
+    static const long double p10l[28] = {1e0L, 1e1L, 1e2L, 1e3L, 1e4L, 1e5L, 1e6L, 1e7L, 1e8L, 1e9L, 1e10L, 1e11L, 1e12L, 1e13L, 1e14L, 1e15L, 1e16L, 1e17L, 1e18L, 1e19L, 1e20L, 1e21L, 1e22L, 1e23L, 1e24L, 1e25L, 1e26L, 1e27L};
+    long double r = (long double)m;
+    uint64_t    bits;
+    unsigned    low;
+    r = e < 0 ? r / p10l[-e] : r * p10l[e];
+    memcpy(&bits, &r, sizeof(bits)); /* the x87 format: the 64-bit significand first, leading bit explicit */
+    low = (unsigned)(bits & 0x7FF);
+    if (low >= 0x3FF && low <= 0x401) return PETSC_FALSE;
+    if (r > (long double)DBL_MAX || r < (long double)DBL_MIN) return PETSC_FALSE;
+    *v = neg ? -(double)r : (double)r;
+    return PETSC_TRUE;
+  }
+#endif
+  return PETSC_FALSE;
 }
 
 PetscErrorCode DeckAddFile(DeckBuilder *b, const char path[], PetscInt *index)

@@ -105,9 +105,19 @@ PetscErrorCode DeckAddAset(DeckBuilder *b, PetscInt node_id, PetscInt mask, CmsD
 PetscErrorCode DeckGetBSet(DeckBuilder *b, const char name[], CmsDeckSource src, PetscBool create, PetscInt *index);
 PetscErrorCode DeckBSetAdd(DeckBuilder *b, PetscInt set, PetscBool elems, PetscInt id);
 
-/* 64-bit FNV-1a of bytes, chained from h. */
+/* Decimal text [+-]digits[.digits][(eEdD)[+-]digits] to the nearest double, where that needs no
+   strtod; PETSC_FALSE: not of that form or not covered (use strtod). */
+PetscBool DeckFastReal(const char *s, PetscInt n, PetscReal *v);
+/* 64-bit FNV-1a-like hash of bytes (8 at a time), chained from h. */
 uint64_t DeckHash(uint64_t h, const void *data, size_t n);
 #define DECK_HASH_INIT 14695981039346656037ULL
+/* One 64-bit word into the hash (as DeckHash does with 8 bytes). */
+static inline uint64_t DeckHashWord(uint64_t h, uint64_t w)
+{
+  h ^= w;
+  h *= 1099511628211ULL;
+  return h ^ (h >> 32);
+}
 
 /* Finishing passes, in this order. */
 /* Identical duplicates removed, conflicting ones refused; sorted lookups; Nastran EIDs unique

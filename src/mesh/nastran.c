@@ -141,9 +141,9 @@ static PetscBool ParseInt(const char *s, PetscInt n, PetscInt64 *v)
   if (n > 0 && (s[0] == '+' || s[0] == '-')) neg = (PetscBool)(s[i++] == '-');
   if (i >= n) return PETSC_FALSE;
   for (; i < n; i++) {
-    if (s[i] < '0' || s[i] > '9') return PETSC_FALSE;
-    if (val > 100000000000LL) return PETSC_FALSE;
-    val = 10 * val + (s[i] - '0');
+    const unsigned d = (unsigned)(s[i] - '0');
+    if (d > 9 || val > 100000000000LL) return PETSC_FALSE;
+    val = 10 * val + d;
   }
   *v = neg ? -val : val;
   return PETSC_TRUE;
@@ -186,7 +186,8 @@ static PetscBool ParseReal(const char *s, PetscInt n, PetscReal *v)
   }
   if (!point && (!expo || !letter)) return PETSC_FALSE;
   buf[k] = 0;
-  val    = strtod(buf, &end);
+  if (DeckFastReal(buf, k, v)) return PETSC_TRUE;
+  val = strtod(buf, &end);
   if (*end || !isfinite(val)) return PETSC_FALSE;
   *v = (PetscReal)val;
   return PETSC_TRUE;
@@ -304,15 +305,16 @@ static uint64_t CardHash(NasReader *rd)
     const char *s   = FText(rd, i);
     PetscInt    n   = rd->f[i].len;
     char        tag = FParse(rd, i);
-    PetscInt64  iv  = rd->f[i].iv;
-    PetscReal   rv  = rd->f[i].rv;
     if (tag == 'B') {
-      h = DeckHash(h, &tag, 1);
+      h = DeckHashWord(h, (uint64_t)tag);
     } else if (tag == 'I') {
-      h = DeckHash(DeckHash(h, &tag, 1), &iv, sizeof(iv));
+      h = DeckHashWord(DeckHashWord(h, (uint64_t)tag), (uint64_t)rd->f[i].iv);
     } else if (tag == 'R') {
+      PetscReal rv = rd->f[i].rv;
+      uint64_t  w;
       if (rv == 0) rv = 0; /* -0.0 == 0.0 */
-      h = DeckHash(DeckHash(h, &tag, 1), &rv, sizeof(rv));
+      memcpy(&w, &rv, sizeof(w));
+      h = DeckHashWord(DeckHashWord(h, (uint64_t)tag), w);
     } else {
       h = DeckHash(h, &tag, 1);
       for (PetscInt k = 0; k < n; k++) {
@@ -1176,13 +1178,21 @@ static PetscErrorCode FlushCard(NasReader *rd)
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode AddField(NasReader *rd, const char *s, PetscInt n, PetscInt line)
+/* Room for the fields of one line of n characters: at most 9 (name or marker, 8 data fields),
+   at most n + 9 bytes of text with their terminators. */
+static PetscErrorCode LineRoom(NasReader *rd, PetscInt n)
 {
   PetscFunctionBeginUser;
+  PetscCall(DeckGrow(sizeof(NasField), rd->nf + 9, &rd->cap_f, (void **)&rd->f));
+  PetscCall(DeckGrow(1, (PetscInt64)rd->npool + n + 9, &rd->cap_pool, (void **)&rd->pool));
+  PetscFunctionReturn(0);
+}
+
+/* Field text s[0..n) (trimmed) of the current line; LineRoom made room for it. */
+static inline void AddField(NasReader *rd, const char *s, PetscInt n, PetscInt line)
+{
   while (n > 0 && (s[0] == ' ' || s[0] == '\t')) s++, n--;
   while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '\t')) n--;
-  PetscCall(DeckGrow(sizeof(NasField), rd->nf + 1, &rd->cap_f, (void **)&rd->f));
-  PetscCall(DeckGrow(1, (PetscInt64)rd->npool + n + 1, &rd->cap_pool, (void **)&rd->pool));
   memcpy(rd->pool + rd->npool, s, (size_t)n);
   rd->pool[rd->npool + n] = 0;
   rd->f[rd->nf].off       = rd->npool;
@@ -1191,7 +1201,6 @@ static PetscErrorCode AddField(NasReader *rd, const char *s, PetscInt n, PetscIn
   rd->f[rd->nf].kind      = 0;
   rd->npool += n + 1;
   rd->nf++;
-  PetscFunctionReturn(0);
 }
 
 /* Start a new card named by the first field s[0..n) (upper-cased, '*' removed). */
@@ -1230,8 +1239,8 @@ static PetscErrorCode ExpandTabs(NasReader *rd, const char *s, PetscInt n, Petsc
   PetscInt k = 0;
 
   PetscFunctionBeginUser;
+  PetscCall(DeckGrow(1, 8 * (PetscInt64)n + 9, &rd->cap_line, (void **)&rd->line)); /* a tab is at most 8 columns */
   for (PetscInt i = 0; i < n; i++) {
-    PetscCall(DeckGrow(1, (PetscInt64)k + 9, &rd->cap_line, (void **)&rd->line));
     if (s[i] == '\t') {
       do rd->line[k++] = ' ';
       while (k % 8);
@@ -1263,12 +1272,13 @@ static PetscErrorCode BulkLine(NasReader *rd, const char *s, PetscInt n, CmsDeck
     cont  = (PetscBool)(nfirst == 0 || first[0] == '+' || first[0] == '*');
     if (!cont) PetscCall(StartCard(rd, first, nfirst, src));
     else DeckCheck(rd->b, rd->open, src, "continuation line without a card before it");
+    PetscCall(LineRoom(rd, n));
     maxdata = large ? 4 : 8;
     p       = comma + 1;
     for (;;) {
       const char *q   = memchr(p, ',', (size_t)(end - p));
       PetscInt    len = (PetscInt)((q ? q : end) - p);
-      if (ndata < maxdata) PetscCall(AddField(rd, p, len, src.line));
+      if (ndata < maxdata) AddField(rd, p, len, src.line);
       else {
         /* the field after the data is the continuation marker; nothing may follow it */
         DeckCheck(rd->b, !q, src, "%s: free-field line with more than %" PetscInt_FMT " data fields (a line holds the name, %" PetscInt_FMT " fields and a continuation field)", rd->name, maxdata, maxdata);
@@ -1277,11 +1287,13 @@ static PetscErrorCode BulkLine(NasReader *rd, const char *s, PetscInt n, CmsDeck
       if (!q) break;
       p = q + 1;
     }
-    for (; ndata < maxdata; ndata++) PetscCall(AddField(rd, "", 0, src.line));
+    for (; ndata < maxdata; ndata++) AddField(rd, "", 0, src.line);
   } else {
-    PetscInt m = 0, w, nd;
-    PetscCall(ExpandTabs(rd, s, n, &m));
-    s      = rd->line;
+    PetscInt m = n, w, nd;
+    if (memchr(s, '\t', (size_t)n)) {
+      PetscCall(ExpandTabs(rd, s, n, &m));
+      s = rd->line;
+    }
     first  = s;
     nfirst = PetscMin(m, 8);
     {
@@ -1293,13 +1305,14 @@ static PetscErrorCode BulkLine(NasReader *rd, const char *s, PetscInt n, CmsDeck
       if (!cont) PetscCall(StartCard(rd, first + a, z - a, src));
       else DeckCheck(rd->b, rd->open, src, "continuation line without a card before it");
     }
+    PetscCall(LineRoom(rd, m));
     w  = large ? 16 : 8;
     nd = large ? 4 : 8;
     /* columns 73-80 hold the continuation field; anything past column 80 is ignored */
     for (PetscInt k = 0; k < nd; k++) {
       PetscInt c0 = 8 + k * w, c1 = c0 + w;
-      if (c0 >= m) PetscCall(AddField(rd, "", 0, src.line));
-      else PetscCall(AddField(rd, s + c0, PetscMin(c1, m) - c0, src.line));
+      if (c0 >= m) AddField(rd, "", 0, src.line);
+      else AddField(rd, s + c0, PetscMin(c1, m) - c0, src.line);
     }
   }
   PetscFunctionReturn(0);
@@ -1307,7 +1320,9 @@ static PetscErrorCode BulkLine(NasReader *rd, const char *s, PetscInt n, CmsDeck
 
 static PetscBool StartsWord(const char *s, PetscInt n, const char *word)
 {
-  size_t l = strlen(word);
+  size_t l;
+  if (n < 1 || toupper((unsigned char)s[0]) != word[0]) return PETSC_FALSE;
+  l = strlen(word);
   return (PetscBool)((size_t)n >= l && !strncasecmp(s, word, l) && ((size_t)n == l || !isalnum((unsigned char)s[l])));
 }
 
