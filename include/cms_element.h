@@ -90,9 +90,17 @@ PetscErrorCode CmsElemPointMass(PetscReal m, const PetscReal inertia[9], const P
    not positive in total or the nodes with weight are collinear (a rotation of the reference
    node would not be determined). */
 PetscErrorCode CmsElemRbe3Fit(PetscInt n, const PetscReal x[], const PetscReal w[], const PetscReal xs[3], const char what[], PetscReal Ainv[36], PetscReal *wsum, PetscReal *radius);
+/* The same with a weight per node and translation component, w[n][3] (0: the component does not
+   enter the fit, as a Nastran RBE3 Ci without it): A = sum_d B_d^T W_d B_d, W_d = diag(w[d]).
+   *wsum = the mean over the components of their weight sums; *radius from the rotational
+   stiffness with the translations free (the Schur complement of A's translation block). Also
+   fails when a translation component has no weight. */
+PetscErrorCode CmsElemRbe3FitComponents(PetscInt n, const PetscReal x[], const PetscReal w[], const PetscReal xs[3], const char what[], PetscReal Ainv[36], PetscReal *wsum, PetscReal *radius);
 /* C (6x3 row-major): the reference node's motion (u, theta) per unit displacement of a node of
    weight w at offset r from the reference point, C = Ainv w [I; [r]x]. */
 void CmsElemRbe3Coupling(const PetscReal Ainv[36], PetscReal w, const PetscReal r[3], PetscReal C[18]);
+/* With component weights w[3]: C = Ainv [I; [r]x] diag(w). */
+void CmsElemRbe3CouplingComponents(const PetscReal Ainv[36], const PetscReal w[3], const PetscReal r[3], PetscReal C[18]);
 /* Mid-edge nodes of quadratic types: local nodes first .. first + nmid - 1, node first + k on
    the edge between vertices ends[k][0] and ends[k][1]; nmid = 0 for the other types. */
 PetscErrorCode CmsElemMidEdgeNodes(CmsElemType type, PetscInt *first, PetscInt *nmid, const PetscInt (**ends)[2]);

@@ -113,9 +113,9 @@ PetscErrorCode CmsModelElementMatrices(CmsModel model, PetscInt e, PetscReal Ke[
     for (PetscInt i = 0; i < nk * nk; i++) Ke[i] = 0;
     if (nk == 12) /* (reference node, multipliers) */
       for (PetscInt k = 0; k < 6; k++) Ke[k * 12 + 6 + k] = Ke[(6 + k) * 12 + k] = a;
-    else { /* (group node d: u_d, multipliers), weight in the multiplier slot */
+    else { /* (group node d: u_d, multipliers), the component weights in the multipliers' slot */
       const PetscReal r[3] = {x[0] - sp->x[0], x[1] - sp->x[1], x[2] - sp->x[2]};
-      CmsElemRbe3Coupling(sp->Ainv, x[3], r, C);
+      CmsElemRbe3CouplingComponents(sp->Ainv, &x[3], r, C);
       for (PetscInt k = 0; k < 6; k++)
         for (PetscInt c = 0; c < 3; c++) Ke[c * 9 + 3 + k] = Ke[(3 + k) * 9 + c] = -a * C[3 * k + c];
     }

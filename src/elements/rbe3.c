@@ -3,61 +3,96 @@
 #include "cms_element.h"
 #include <petscblaslapack.h>
 
-PetscErrorCode CmsElemRbe3Fit(PetscInt n, const PetscReal x[], const PetscReal w[], const PetscReal xs[3], const char what[], PetscReal Ainv[36], PetscReal *wsum, PetscReal *radius)
+PetscErrorCode CmsElemRbe3FitComponents(PetscInt n, const PetscReal x[], const PetscReal w[], const PetscReal xs[3], const char what[], PetscReal Ainv[36], PetscReal *wsum, PetscReal *radius)
 {
-  PetscReal    c[3] = {0, 0, 0}, J[9] = {0}, ev[3], work[64], s = 0;
-  PetscBLASInt six = 6, three = 3, lwork = 64, info, ipiv[6];
+  static const char *const comp[3] = {"x", "y", "z"};
+  PetscReal                s[3] = {0, 0, 0}, c[3] = {0, 0, 0}, J[9] = {0}, Ac[36] = {0}, ev[3], work[64];
+  PetscBLASInt             six = 6, three = 3, lwork = 64, info, ipiv[6];
 
   PetscFunctionBeginUser;
-  for (PetscInt d = 0; d < n; d++) {
-    PetscCheck(w[d] >= 0 && PetscIsNormalReal(w[d] + 1), PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "RBE3 spider %s: negative or invalid weight at its node %" PetscInt_FMT, what, d);
-    s += w[d];
-    for (PetscInt k = 0; k < 3; k++) c[k] += w[d] * x[3 * d + k];
+  for (PetscInt d = 0; d < n; d++)
+    for (PetscInt k = 0; k < 3; k++) {
+      PetscCheck(w[3 * d + k] >= 0 && PetscIsNormalReal(w[3 * d + k] + 1), PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "RBE3 spider %s: negative or invalid weight at its node %" PetscInt_FMT, what, d);
+      s[k] += w[3 * d + k];
+      c[k] += w[3 * d + k] * x[3 * d + k];
+    }
+  PetscCheck(s[0] > 0 || s[1] > 0 || s[2] > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "RBE3 spider %s: the weights of its %" PetscInt_FMT " nodes sum to zero", what, n);
+  for (PetscInt k = 0; k < 3; k++) PetscCheck(s[k] > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "RBE3 spider %s: the weights of its %" PetscInt_FMT " nodes in component %s sum to zero, so that translation of the reference node is undefined", what, n, comp[k]);
+  for (PetscInt k = 0; k < 3; k++) c[k] /= s[k];
+  /* A about p: sum_d B_d^T W_d B_d with B_d = [I, -R_d], R_d = [r_d]x, W_d = diag(w_d):
+     [W, -W R; R W, R^T W R] (R^T = -R); with W = w I: [w I, -w R; w R, w (|r|^2 I - r r^T)] */
+  for (PetscInt pass = 0; pass < 2; pass++) {
+    const PetscReal *p = pass ? xs : c;
+    PetscReal       *A = pass ? Ainv : Ac;
+    for (PetscInt k = 0; k < 36; k++) A[k] = 0;
+    for (PetscInt d = 0; d < n; d++) {
+      const PetscReal *wd   = &w[3 * d];
+      const PetscReal  r[3] = {x[3 * d] - p[0], x[3 * d + 1] - p[1], x[3 * d + 2] - p[2]};
+      const PetscReal  R[9] = {0, -r[2], r[1], r[2], 0, -r[0], -r[1], r[0], 0};
+      for (PetscInt i = 0; i < 3; i++) {
+        A[6 * i + i] += wd[i];
+        for (PetscInt j = 0; j < 3; j++) {
+          PetscReal rwr = 0;
+          for (PetscInt k = 0; k < 3; k++) rwr += R[3 * k + i] * wd[k] * R[3 * k + j];
+          A[6 * i + 3 + j] -= wd[i] * R[3 * i + j];
+          A[6 * (3 + i) + j] += R[3 * i + j] * wd[j];
+          A[6 * (3 + i) + 3 + j] += rwr;
+        }
+      }
+    }
   }
-  PetscCheck(s > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "RBE3 spider %s: the weights of its %" PetscInt_FMT " nodes sum to zero", what, n);
-  for (PetscInt k = 0; k < 3; k++) c[k] /= s;
-  /* rotational stiffness of the fit about the weighted centroid: singular iff collinear */
-  for (PetscInt d = 0; d < n; d++) {
-    const PetscReal r[3] = {x[3 * d] - c[0], x[3 * d + 1] - c[1], x[3 * d + 2] - c[2]}, rr = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-    for (PetscInt i = 0; i < 3; i++)
-      for (PetscInt j = 0; j < 3; j++) J[3 * i + j] += w[d] * ((i == j ? rr : 0) - r[i] * r[j]);
-  }
-  *radius = PetscSqrtReal(0.5 * (J[0] + J[4] + J[8]) / s);
+  /* rotational stiffness of the fit with the translations free: the Schur complement
+     J = A_rr - A_rt A_tt^{-1} A_tr about the weighted centroid (A_tt = diag(s)); with equal
+     weights per node it is sum_d w_d (|r_d|^2 I - r_d r_d^T) there. Singular iff the weighted
+     components leave a rotation undetermined (collinear nodes). */
+  for (PetscInt i = 0; i < 3; i++)
+    for (PetscInt j = 0; j < 3; j++) {
+      J[3 * i + j] = Ac[6 * (3 + i) + 3 + j];
+      for (PetscInt k = 0; k < 3; k++) J[3 * i + j] -= Ac[6 * (3 + i) + k] * Ac[6 * k + 3 + j] / s[k];
+    }
+  *wsum   = (s[0] + s[1] + s[2]) / 3;
+  *radius = PetscSqrtReal(PetscMax(0.5 * (J[0] + J[4] + J[8]) / *wsum, 0));
   LAPACKsyev_("N", "U", &three, J, &three, ev, work, &lwork, &info);
   PetscCheck(!info && ev[2] > 0 && ev[0] > 1e-10 * ev[2], PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "RBE3 spider %s: its %" PetscInt_FMT " weighted node(s) are collinear, so the rotation of the reference node (the weighted average) is undefined; use a group that spans a surface", what, n);
-  /* A about xs: [sum w I, -sum w [r]x; sum w [r]x, sum w (|r|^2 I - r r^T)] */
-  for (PetscInt k = 0; k < 36; k++) Ainv[k] = 0;
-  for (PetscInt d = 0; d < n; d++) {
-    const PetscReal r[3] = {x[3 * d] - xs[0], x[3 * d + 1] - xs[1], x[3 * d + 2] - xs[2]}, rr = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-    PetscReal       R[9] = {0, -r[2], r[1], r[2], 0, -r[0], -r[1], r[0], 0}; /* [r]x */
-    for (PetscInt i = 0; i < 3; i++)
-      for (PetscInt j = 0; j < 3; j++) {
-        Ainv[6 * i + j] += w[d] * (i == j);
-        Ainv[6 * i + 3 + j] -= w[d] * R[3 * i + j];
-        Ainv[6 * (3 + i) + j] += w[d] * R[3 * i + j];
-        Ainv[6 * (3 + i) + 3 + j] += w[d] * ((i == j ? rr : 0) - r[i] * r[j]);
-      }
-  }
   LAPACKgetrf_(&six, &six, Ainv, &six, ipiv, &info);
   PetscCheck(!info, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "RBE3 spider %s: the rigid fit of its nodes is singular", what);
   LAPACKgetri_(&six, Ainv, &six, ipiv, work, &lwork, &info);
   PetscCheck(!info, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "RBE3 spider %s: the rigid fit of its nodes is singular", what);
   /* A is symmetric: (A^{-1})^T = A^{-1}, so the column-major result is the row-major inverse */
-  *wsum = s;
   PetscFunctionReturn(0);
 }
 
-void CmsElemRbe3Coupling(const PetscReal Ainv[36], PetscReal w, const PetscReal r[3], PetscReal C[18])
+PetscErrorCode CmsElemRbe3Fit(PetscInt n, const PetscReal x[], const PetscReal w[], const PetscReal xs[3], const char what[], PetscReal Ainv[36], PetscReal *wsum, PetscReal *radius)
+{
+  PetscReal     *w3;
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(3 * PetscMax(n, 1), &w3));
+  for (PetscInt d = 0; d < n; d++) w3[3 * d] = w3[3 * d + 1] = w3[3 * d + 2] = w[d];
+  ierr = CmsElemRbe3FitComponents(n, x, w3, xs, what, Ainv, wsum, radius);
+  PetscCall(PetscFree(w3));
+  PetscCall(ierr);
+  PetscFunctionReturn(0);
+}
+
+void CmsElemRbe3CouplingComponents(const PetscReal Ainv[36], const PetscReal w[3], const PetscReal r[3], PetscReal C[18])
 {
   const PetscReal R[9] = {0, -r[2], r[1], r[2], 0, -r[0], -r[1], r[0], 0};
 
-  /* C_kc = w (Ainv_kc + sum_j Ainv_k,3+j R_jc) */
+  /* C = Ainv B^T W: C_kc = w_c (Ainv_kc + sum_j Ainv_k,3+j R_jc) */
   for (PetscInt k = 0; k < 6; k++)
     for (PetscInt c = 0; c < 3; c++) {
       PetscReal v = Ainv[6 * k + c];
       for (PetscInt j = 0; j < 3; j++) v += Ainv[6 * k + 3 + j] * R[3 * j + c];
-      C[3 * k + c] = w * v;
+      C[3 * k + c] = w[c] * v;
     }
+}
+
+void CmsElemRbe3Coupling(const PetscReal Ainv[36], PetscReal w, const PetscReal r[3], PetscReal C[18])
+{
+  const PetscReal w3[3] = {w, w, w};
+  CmsElemRbe3CouplingComponents(Ainv, w3, r, C);
 }
 
 PetscErrorCode CmsElemFaces(CmsElemType type, PetscInt *nfaces, PetscInt ncorner[6], PetscInt nfn[6], PetscInt fnodes[6][8])

@@ -2,6 +2,7 @@
    (-spider group:rbe2,group:rbe3,...), beams (-beams group,... with -beam_<group>_A ...) and point masses
    (-pointmass group,... with -pointmass_<group>_m ...); and the element transformation that
    eliminates the dependent nodes of RBE2 spiders. */
+#include <ctype.h>
 #include "flexcms/private/modelimpl.h"
 
 PetscInt CmsElemKernelComp(CmsElemType type, PetscInt node_ncomp)
@@ -43,7 +44,8 @@ static PetscErrorCode GetGroupRealArray(const char prefix[], const char group[],
 
 /* -spider_<group>_weights of spider i: uniform, area, or a list of weight groups g1:w1,g2:w2,...
    (a node's weight is the sum of the weights of the groups it is in; the weight follows the last
-   colon, so that group names may hold colons). */
+   colon, so that group names may hold colons), each optionally restricted to some translation
+   components, g1:w1:xy (a Nastran RBE3 Ci of 12). */
 static PetscErrorCode SpiderWeightsSetFromOptions(CmsModel model, PetscInt i)
 {
   CmsSpider     *sp = &model->spiders[i];
@@ -77,6 +79,17 @@ static PetscErrorCode SpiderWeightsSetFromOptions(CmsModel model, PetscInt i)
     for (PetscInt k = 0; k < n; k++) {
       CmsRbe3WeightGroup *g     = &model->rbe3w[model->nrbe3w++];
       char               *colon = strrchr(v[k], ':'), *end = NULL;
+      g->mask                   = 7;
+      /* group:weight:components, the components a word of x, y, z */
+      if (colon && colon[1] && strspn(colon + 1, "xyzXYZ") == strlen(colon + 1)) {
+        char *prev;
+        *colon = 0;
+        prev   = strrchr(v[k], ':');
+        PetscCheck(prev, model->comm, PETSC_ERR_USER_INPUT, "%s: entry %" PetscInt_FMT " \"%s:%s\" is not group:weight:components", opt, k + 1, v[k], colon + 1);
+        g->mask = 0;
+        for (const char *c = colon + 1; *c; c++) g->mask |= 1 << (tolower((unsigned char)*c) - 'x');
+        colon = prev;
+      }
       PetscCheck(colon || n > 1, model->comm, PETSC_ERR_USER_INPUT, "%s %s: unknown RBE3 weighting (use uniform, area, or a list of weight groups g1:w1,g2:w2,...)", opt, v[k]);
       if (colon) {
         *colon = 0;

@@ -109,7 +109,7 @@ static void ElementPacket(RootBuild *B, const ElementList *L, PetscInt e, PetscI
 }
 
 /* The constraint rows of RBE3 spider s at its k-th group node (k < nnodes: the node's 3
-   translations and the 6 multipliers, its weight in the multiplier slots of the coordinates) or
+   translations and the 6 multipliers, its three component weights in the multiplier slots of the coordinates) or
    at its reference node (k = nnodes: the node's 6 DOFs and the multipliers, the reference point). */
 static void Rbe3Packet(CmsModel model, RootBuild *B, PetscInt s, PetscInt k, PetscInt *bi, PetscReal *br)
 {
@@ -132,7 +132,8 @@ static void Rbe3Packet(CmsModel model, RootBuild *B, PetscInt s, PetscInt k, Pet
   for (PetscInt c = 0; c < 6; c++) bi[CMS_ELEM_HEAD + 2 * nen + kc + c] = sp->lag_eq + c;
   for (PetscInt d = 0; d < 3 * nen; d++) br[d] = 0;
   for (PetscInt d = 0; d < 3; d++) br[d] = B->xyz[3 * n + d];
-  if (!ref) br[3] = B->rbe3_w[s][k];
+  if (!ref)
+    for (PetscInt c = 0; c < 3; c++) br[3 + c] = B->rbe3_w[s][3 * k + c]; /* the node's component weights */
   else
     for (PetscInt d = 0; d < 3; d++) br[3 + d] = sp->x[d];
 }

@@ -89,9 +89,10 @@ static PetscErrorCode NodesCreate(CmsModel model, RootBuild *B)
   PetscFunctionReturn(0);
 }
 
-/* RBE3 weights from weight groups (CMS_RBE3_GROUPS): every node of a weight group adds the
-   group's weight; each weight group lies in the spider's group and covers its nodes together
-   with the others. pos: position of a mesh node in grp. */
+/* RBE3 weights from weight groups (CMS_RBE3_GROUPS), per node and translation component
+   (w[3 k + c]): every node of a weight group adds the group's weight to the group's components;
+   each weight group lies in the spider's group and covers its nodes together with the others.
+   pos: position of a mesh node in grp. */
 static PetscErrorCode Rbe3GroupWeights(CmsModel model, const CmsMesh *mesh, PetscInt s, const CmsGroup *grp, const PetscInt in_sp[], const PetscInt pos[], PetscReal w[])
 {
   const CmsSpider *sp = &model->spiders[s];
@@ -113,7 +114,8 @@ static PetscErrorCode Rbe3GroupWeights(CmsModel model, const CmsMesh *mesh, Pets
         outside = n;
         break;
       }
-      w[pos[n]] += wg->w;
+      for (PetscInt c = 0; c < 3; c++)
+        if (wg->mask & (1 << c)) w[3 * pos[n] + c] += wg->w;
       covered[pos[n]] = PETSC_TRUE;
     }
     if (outside >= 0) PetscCall(PetscFree(covered));
@@ -126,9 +128,10 @@ static PetscErrorCode Rbe3GroupWeights(CmsModel model, const CmsMesh *mesh, Pets
   PetscFunctionReturn(0);
 }
 
-/* RBE3 weights of the group's nodes (in group order): 1 each, the weight groups' sums, or the
-   tributary area: every solid element face and every shell element whose nodes are all in the
-   group shares its (flat, corner-node) area equally among its nodes. */
+/* RBE3 weights of the group's nodes (in group order) per translation component, w[3 k + c]: 1
+   each, the weight groups' sums, or the tributary area: every solid element face and every shell
+   element whose nodes are all in the group shares its (flat, corner-node) area equally among its
+   nodes. */
 static PetscErrorCode Rbe3Weights(CmsModel model, const CmsMesh *mesh, PetscInt s, const CmsGroup *grp, const PetscInt in_sp[], PetscReal w[])
 {
   const CmsSpider *sp = &model->spiders[s];
@@ -136,7 +139,7 @@ static PetscErrorCode Rbe3Weights(CmsModel model, const CmsMesh *mesh, PetscInt 
   PetscReal        tot = 0;
 
   PetscFunctionBeginUser;
-  for (PetscInt k = 0; k < grp->nnodes; k++) w[k] = sp->weights == CMS_RBE3_UNIFORM ? 1.0 : 0.0;
+  for (PetscInt k = 0; k < 3 * grp->nnodes; k++) w[k] = sp->weights == CMS_RBE3_UNIFORM ? 1.0 : 0.0;
   if (sp->weights == CMS_RBE3_UNIFORM) PetscFunctionReturn(0);
   PetscCall(PetscMalloc1(mesh->nnodes, &pos));
   for (PetscInt k = 0; k < grp->nnodes; k++) pos[grp->nodes[k]] = k;
@@ -183,6 +186,7 @@ static PetscErrorCode Rbe3Weights(CmsModel model, const CmsMesh *mesh, PetscInt 
   PetscCall(PetscFree(pos));
   for (PetscInt k = 0; k < grp->nnodes; k++) tot += w[k];
   PetscCheck(tot > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "RBE3 spider \"%s\": no solid element face and no shell element lies in the group, so tributary-area weights are undefined; use -spider_%s_weights uniform", sp->group, sp->group);
+  for (PetscInt k = grp->nnodes - 1; k >= 0; k--) w[3 * k] = w[3 * k + 1] = w[3 * k + 2] = w[k]; /* the area for every component */
   PetscFunctionReturn(0);
 }
 
@@ -197,21 +201,23 @@ static PetscErrorCode SpiderRbe3(CmsModel model, RootBuild *B, PetscInt s, const
   PetscReal     *xg, radius, cw[3] = {0, 0, 0};
 
   PetscFunctionBeginUser;
-  PetscCall(PetscMalloc1(grp->nnodes, &B->rbe3_w[s]));
+  PetscCall(PetscMalloc1(3 * grp->nnodes, &B->rbe3_w[s]));
   PetscCall(PetscMalloc1(3 * grp->nnodes, &xg));
   PetscCall(Rbe3Weights(model, mesh, s, grp, B->in_sp, B->rbe3_w[s]));
   for (PetscInt k = 0; k < grp->nnodes; k++)
     for (PetscInt d = 0; d < 3; d++) xg[3 * k + d] = mesh->coords[3 * grp->nodes[k] + d];
   for (PetscInt k = 0; k < grp->nnodes; k++)
-    for (PetscInt d = 0; d < 3; d++) cw[d] += B->rbe3_w[s][k] * xg[3 * k + d];
-  if (B->sp_node[s] >= B->nn0 && !sp->has_point) {
-    PetscReal ws = 0;
-    for (PetscInt k = 0; k < grp->nnodes; k++) ws += B->rbe3_w[s][k];
-    for (PetscInt d = 0; d < 3; d++) c[d] = ws > 0 ? cw[d] / ws : c[d];
+    for (PetscInt d = 0; d < 3; d++) cw[d] += B->rbe3_w[s][3 * k + d] * xg[3 * k + d];
+  if (B->sp_node[s] >= B->nn0 && !sp->has_point) { /* the weighted centroid, per component */
+    for (PetscInt d = 0; d < 3; d++) {
+      PetscReal ws = 0;
+      for (PetscInt k = 0; k < grp->nnodes; k++) ws += B->rbe3_w[s][3 * k + d];
+      c[d] = ws > 0 ? cw[d] / ws : c[d];
+    }
   }
   {
     const PetscReal *xs   = B->sp_node[s] >= B->nn0 ? (sp->has_point ? sp->x : c) : &mesh->coords[3 * B->sp_node[s]];
-    PetscErrorCode   ierr = CmsElemRbe3Fit(grp->nnodes, xg, B->rbe3_w[s], xs, sp->group, sp->Ainv, &sp->wsum, &radius);
+    PetscErrorCode   ierr = CmsElemRbe3FitComponents(grp->nnodes, xg, B->rbe3_w[s], xs, sp->group, sp->Ainv, &sp->wsum, &radius);
     PetscCall(PetscFree(xg));
     PetscCall(ierr);
   }

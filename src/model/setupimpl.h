@@ -32,7 +32,7 @@ typedef struct {
   PetscInt        *ids, *ncomp, *dep, *attach, *fixmask, *pm_of, *in_sp, *keep; /* [nn] */
   PetscBool       *iface;
   PetscReal       *xyz;
-  PetscReal      **rbe3_w;                        /* [nsp] RBE3 weights of the group's nodes */
+  PetscReal      **rbe3_w;                        /* [nsp] RBE3 weights of the group's nodes, [nnodes][3] per translation component */
   PetscInt         ne, *eptr, *eind;              /* solids, beams and shells as CSR of nodes */
   PetscMPIInt     *epart, *npart;                 /* ranks of elements and nodes */
   PetscInt        *newidx, *order, *node_eq;      /* new numbering, its inverse, equations */

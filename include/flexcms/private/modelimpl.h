@@ -8,11 +8,13 @@ typedef struct {
   PetscInt mask; /* bit c set: component c is fixed */
 } CmsSupport;
 
-/* One weight group of an RBE3 spider: every node of the mesh group adds w to its weight. */
+/* One weight group of an RBE3 spider: every node of the mesh group adds w to its weight in the
+   translation components of mask (bit c: component c). */
 typedef struct {
   PetscInt  spider;
   char      group[CMS_NAME_LEN];
   PetscReal w;
+  PetscInt  mask;
 } CmsRbe3WeightGroup;
 
 struct _p_CmsModel {
