@@ -4,7 +4,7 @@ heavy work, with a message naming the file, the line and the card, and leaves no
 Shell sections flexcms' homogeneous isotropic Kirchhoff shell cannot take (PSHELL MID1 or MID2
 blank, MID2 or MID3 other than MID1, 12I/T^3 or TS/T other than the defaults, NSM; element
 offsets ZOFFS, corner thicknesses, MID4; Abaqus *SHELL SECTION offsets, layers, orientations,
-composites), RBE2 with a partial CM, RBE3 with weighted components other than 123 or
+composites), RBE2 with a partial CM, RBE3 with weighted components that name no translation or
 REFC other than 123456, CONM2 with an offset or with inertia on a node of solid elements only,
 PBAR non-structural mass, MAT1 with
 inconsistent E, G, nu, an SPC in a rotated displacement system on a part of a triple, a partial
@@ -38,7 +38,7 @@ CASES = [
     ("shell_composite.inp", SHELL_INP.replace("MATERIAL=STEEL", "MATERIAL=STEEL, COMPOSITE"), "*SHELL SECTION", ["SHELL SECTION", "composite"]),
     ("shell_zero_t.inp", SHELL_INP.replace("\n0.01\n", "\n0.0\n"), "0.0\n", ["thickness 0 must be positive"]),
     ("rbe2_cm.bdf", HEAD + "RBE2,10,9,12,1,2,3\n", "RBE2,10", ["RBE2 10", "CM = 3", "dependent node"]),
-    ("rbe3_c.bdf", HEAD + "RBE3,10,,9,123456,1.,123,1,2\n,2.,12,3\n", "RBE3,10", ["RBE3 10", "components 12 of node 3", "only the translations (C = 123)"]),
+    ("rbe3_c.bdf", HEAD + "RBE3,10,,9,123456,1.,123,1,2\n,2.,456,3\n", "RBE3,10", ["RBE3 10", "components 456 of node 3", "name no translation"]),
     ("rbe3_refc.bdf", HEAD + "RBE3,10,,9,123,1.,123,1,2,3\n", "RBE3,10", ["RBE3 10", "REFC = 7"]),
     ("conm2_offset.bdf", HEAD + "CONM2,11,5,,1.,.1\n", "CONM2,11", ["CONM2 11", "offset from node 5", "no rotational DOF"]),
     ("conm2_inertia.bdf", HEAD + "CONM2,11,5,,1.\n,1.,,1.,,,1.\n", "CONM2,11", ["CONM2 11", "rotary inertia", "no rotational DOF"]),

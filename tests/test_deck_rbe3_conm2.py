@@ -9,6 +9,8 @@
    weighted least-squares rigid fit of the face's translations, recomputed here with numpy from
    the card's weights (q = A^-1 sum_d w_d B_d^T u_d, A = sum_d w_d B_d^T B_d); the uniform fit
    does not match (the weights act); the constraint modes' boundary values are unit vectors.
+   With weight groups of components Ci 13 and 2 besides 123, the fit is the one with a weight
+   per node and component (W_d = diag, A = sum_d B_d^T W_d B_d), and not the component-blind one.
 2. CONM2 with an offset (X1, X2, X3 in the basic system, CID 0) on the independent node of an RBE2
    on the end face gives the free-free frequencies of the same mass without offset on the RBE2
    node moved to the mass centre (the same rigid body), to 1e-10; so does the offset given as the
@@ -62,7 +64,8 @@ def bar_deck():
 
 
 def fit_error(res, x_s, face_ids, w):
-    """max over modes of |q_ref - fit(face motion)| / max|mode|; w per face node."""
+    """max over modes of |q_ref - fit(face motion)| / max|mode|; w per face node: a weight, or
+    one per translation component (W_d = diag(w_d))."""
     sid = int(res["/spiders/node_id"][0])
     node, comp = res["/dofs/node"], res["/dofs/component"]
     idx = {(int(n), int(k)): i for i, (n, k) in enumerate(zip(node, comp))}
@@ -75,8 +78,9 @@ def fit_error(res, x_s, face_ids, w):
         r = xyz[pos[nid]] - x_s
         R = np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
         B = np.hstack([np.eye(3), -R])
-        A += wd * B.T @ B
-        Bt.append(wd * B.T)
+        W = np.diag(np.broadcast_to(np.asarray(wd, dtype=float), (3,)))
+        A += B.T @ W @ B
+        Bt.append(B.T @ W)
     cols = [[idx[(nid, k)] for k in range(3)] for nid in face_ids]
     ref = [idx[(sid, k)] for k in range(6)]
     worst = 0.0
@@ -130,6 +134,35 @@ def test_rbe3_weights(c, tmp, np_):
     c.less("RBE3 interface: raw constraint modes' boundary values = unit vectors", worst, 1e-14)
     c.less("RBE3 interface: raw constraint and fixed modes, reference motion vs the weighted rigid fit (numpy)", fit_error(raw, p, ids, wv), 1e-10,
            "a unit reference motion is the weighted average of the face's motion")
+
+
+def test_rbe3_components(c, tmp, np_):
+    """Weight groups with components Ci other than 123: the nodes with z > 0.04 weigh 0.5 more in
+    x and z only (C = 13), those with y < 0.05 2.0 more in y only (C = 2)."""
+    text, x, end = bar_deck()
+    face = end[1.0]
+    top = [i for i in face if x[i, 2] > 0.04 - 1e-12]
+    low = [i for i in face if x[i, 1] < 0.05 - 1e-12]
+    groups = ((face, 1.0, 123), (top, 0.5, 13), (low, 2.0, 2))
+    w = {i: np.zeros(3) for i in face}
+    for nodes, wt, comp in groups:
+        for i in nodes:
+            for d in str(comp):
+                w[i][int(d) - 1] += wt
+    p = x[face].mean(axis=0) + np.array([0.05, -0.01, 0.02])
+    ref = 100001
+    fields = [9001, None, ref, 123456]
+    for nodes, wt, comp in groups:
+        fields += [wt, comp, *[i + 1 for i in nodes]]
+    path = os.path.join(tmp, "rbe3_ci.bdf")
+    open(path, "w").write(text + card("GRID", [ref, None, *[float(v) for v in p]]) + card("RBE3", fields) + card("ASET1", [123456, ref]) + "ENDDATA\n")
+    ids = [i + 1 for i in face]
+    res = fr.run(["-mesh", path, "-cms_method", "cb", "-cms_nmodes", 4, "-cms_orthonormalize", 0], ranks=np_)
+    c.true("RBE3 with Ci 13 and 2: the deck's weight groups carry the components", "rbe3:9001/w1:0.5:xz,rbe3:9001/w2:1,rbe3:9001/w3:2:y" in res.stdout, res.stdout[-1500:])
+    c.less("RBE3 with Ci 13 and 2, raw constraint and fixed modes: reference motion vs the fit with component weights (numpy)",
+           fit_error(res, p, ids, [w[i] for i in face]), 1e-10, "A = sum_d B_d^T W_d B_d, W_d = diag of the node's component weights")
+    c.greater("the same modes vs the fit with the components' weights summed (the components act)",
+              fit_error(res, p, ids, [w[i].sum() for i in face]), 1e-4)
 
 
 def conm2_fields(eid, g, cid, m, X, J):
@@ -186,7 +219,7 @@ def main():
     args = fr.parse_args()
     c = fr.Checks(f"Nastran RBE3 weights and CONM2 offsets as the model, {args.np} rank(s)")
     with tempfile.TemporaryDirectory() as tmp:
-        for f in (test_rbe3_weights, test_conm2_offset):
+        for f in (test_rbe3_weights, test_rbe3_components, test_conm2_offset):
             try:
                 f(c, tmp, args.np)
             except fr.RunError as e:

@@ -6,6 +6,9 @@
      translation eps (c - x0) and no rotation;
    - the couplings sum to the weighted-average rows: sum_d C_d = [I; 0] at the weighted centroid;
    - collinear nodes and zero weights are rejected (the reference rotation is undefined);
+   - with a weight per node and translation component (some 0) a rigid motion is still
+     reproduced exactly, equal component weights give the scalar fit, and a component without
+     any weight is rejected;
    - the element faces: every face of tet4/tet10/hex8/hex20/wedge6 has 3/6/4/8/3-or-4 nodes, all
      on the face's plane in reference coordinates. */
 #include <petscsys.h>
@@ -63,6 +66,39 @@ int main(int argc, char **argv)
       /* O(1) values through a fit of condition ~ (1/radius)^2 ~ 1e4: 1e-9 is round-off with margin */
       CHECK(PetscAbsReal(q[k] - ref) < 1e-9 * (1 + PetscAbsReal(ref)), "rigid motion: component %d is %.15g, expected %.15g", (int)k, (double)q[k], (double)ref);
     }
+  }
+  /* a weight per node and component (some components 0, as a Nastran Ci of 13 or 2): the fit
+     still reproduces a rigid motion exactly, and equal component weights give the scalar fit */
+  {
+    const PetscReal xs[3] = {0.43, -0.18, 0.07};
+    const PetscReal t[3] = {-0.4, 0.9, 0.2}, th[3] = {-1.0, 0.5, 2.5};
+    PetscReal       w3[3 * N], A3[36], A1[36], ws3, rad3, q3[6] = {0};
+    for (PetscInt d = 0; d < N; d++)
+      for (PetscInt k = 0; k < 3; k++) w3[3 * d + k] = (d + k) % 3 ? 0.1 + Rand(&seed) : 0.0;
+    PetscCall(CmsElemRbe3FitComponents(N, x, w3, xs, "patch", A3, &ws3, &rad3));
+    for (PetscInt d = 0; d < N; d++) {
+      const PetscReal r[3] = {x[3 * d] - xs[0], x[3 * d + 1] - xs[1], x[3 * d + 2] - xs[2]};
+      PetscReal       ud[3], C[18];
+      ud[0] = t[0] + th[1] * r[2] - th[2] * r[1];
+      ud[1] = t[1] + th[2] * r[0] - th[0] * r[2];
+      ud[2] = t[2] + th[0] * r[1] - th[1] * r[0];
+      CmsElemRbe3CouplingComponents(A3, &w3[3 * d], r, C);
+      for (PetscInt k = 0; k < 6; k++)
+        for (PetscInt j = 0; j < 3; j++) q3[k] += C[3 * k + j] * ud[j];
+    }
+    for (PetscInt k = 0; k < 6; k++) {
+      PetscReal ref = k < 3 ? t[k] : th[k - 3];
+      CHECK(PetscAbsReal(q3[k] - ref) < 1e-9 * (1 + PetscAbsReal(ref)), "component weights, rigid motion: component %d is %.15g, expected %.15g", (int)k, (double)q3[k], (double)ref);
+    }
+    for (PetscInt d = 0; d < N; d++) w3[3 * d] = w3[3 * d + 1] = w3[3 * d + 2] = w[d];
+    PetscCall(CmsElemRbe3FitComponents(N, x, w3, xs, "patch", A3, &ws3, &rad3));
+    PetscCall(CmsElemRbe3Fit(N, x, w, xs, "patch", A1, &wsum, &radius));
+    for (PetscInt k = 0; k < 36; k++) CHECK(A3[k] == A1[k], "equal component weights: A^-1 entry %d differs from the scalar fit", (int)k);
+    /* a component without weight leaves its translation undefined: an input error */
+    for (PetscInt d = 0; d < N; d++) w3[3 * d + 2] = 0;
+    PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+    CHECK(CmsElemRbe3FitComponents(N, x, w3, xs, "patch", A3, &ws3, &rad3) == PETSC_ERR_USER_INPUT, "no weight in z: expected PETSC_ERR_USER_INPUT");
+    PetscCall(PetscPopErrorHandler());
   }
   /* uniform stretch at the weighted centroid */
   for (PetscInt d = 0; d < N; d++)

@@ -64,15 +64,40 @@ static PetscErrorCode SpiderName(const CmsDeck *d, PetscInt s, char name[], size
   PetscFunctionReturn(0);
 }
 
-/* The distinct weights of RBE3 e, ascending (*nd of them in wd[e->n]); the RBE3's weight group k
-   (its nodes of weight wd[k]) is the mesh group "rbe3:<EID>/w<k+1>" when *nd > 1. */
-static PetscErrorCode Rbe3DistinctWeights(const CmsDeckRbe3 *e, PetscReal wd[], PetscInt *nd)
+/* The weight groups of RBE3 e: its distinct (weight, translation components) pairs, by weight
+   then components (*nd of them in wd[], md[] of length e->n); the RBE3's weight group k (its
+   entries with that pair) is the mesh group "rbe3:<EID>/w<k+1>" when the RBE3 needs them (not one
+   weight on all translations: Rbe3NeedsGroups). An entry's components are the translations of
+   its Ci (rotations of a node of solid elements only are no DOF). */
+static PetscInt Rbe3EntryMask(const CmsDeckRbe3 *e, PetscInt j)
+{
+  return e->comp[j] & MASK_TRAN;
+}
+
+static PetscErrorCode Rbe3WeightGroups(const CmsDeckRbe3 *e, PetscReal wd[], PetscInt md[], PetscInt *nd)
 {
   PetscFunctionBeginUser;
-  PetscCall(PetscArraycpy(wd, e->w, e->n));
-  *nd = e->n;
-  PetscCall(PetscSortRemoveDupsReal(nd, wd));
+  *nd = 0;
+  for (PetscInt j = 0; j < e->n; j++) {
+    PetscInt m = Rbe3EntryMask(e, j), k;
+    for (k = 0; k < *nd; k++)
+      if (wd[k] == e->w[j] && md[k] == m) break;
+    if (k < *nd) continue;
+    /* insert in order */
+    for (k = *nd; k > 0 && (wd[k - 1] > e->w[j] || (wd[k - 1] == e->w[j] && md[k - 1] > m)); k--) {
+      wd[k] = wd[k - 1];
+      md[k] = md[k - 1];
+    }
+    wd[k] = e->w[j];
+    md[k] = m;
+    (*nd)++;
+  }
   PetscFunctionReturn(0);
+}
+
+static PetscBool Rbe3NeedsGroups(PetscInt nd, const PetscInt md[])
+{
+  return (PetscBool)(nd > 1 || (nd == 1 && md[0] != MASK_TRAN));
 }
 
 /* Beams of one property share a section; the model also gives a beam group one orientation
@@ -372,18 +397,18 @@ static PetscErrorCode MeshGroups(const CmsDeck *d, const DeckRoles *r, const Pet
   for (PetscInt i = 0; i < d->nrbe3; i++) {
     const CmsDeckRbe3 *e = &d->rbe3[i];
     PetscReal         *wd;
-    PetscInt           nd;
-    PetscCall(PetscMalloc1(e->n, &wd));
-    PetscCall(Rbe3DistinctWeights(e, wd, &nd));
-    for (PetscInt k = 0; k < nd && nd > 1; k++) {
+    PetscInt           nd, *md;
+    PetscCall(PetscMalloc2(e->n, &wd, e->n, &md));
+    PetscCall(Rbe3WeightGroups(e, wd, md, &nd));
+    for (PetscInt k = 0; k < nd && Rbe3NeedsGroups(nd, md); k++) {
       char     name[CMS_NAME_LEN];
       PetscInt nn = 0;
       for (PetscInt j = 0; j < e->n; j++)
-        if (e->w[j] == wd[k] && r->mesh[e->nodes[j]] >= 0) buf[nn++] = r->mesh[e->nodes[j]];
+        if (e->w[j] == wd[k] && Rbe3EntryMask(e, j) == md[k] && r->mesh[e->nodes[j]] >= 0) buf[nn++] = r->mesh[e->nodes[j]];
       PetscCall(PetscSNPrintf(name, sizeof(name), "rbe3:%" PetscInt_FMT "/w%" PetscInt_FMT, e->id, k + 1));
       PetscCall(AddGroup(mesh, &cap, name, 0, nn, buf, 0));
     }
-    PetscCall(PetscFree(wd));
+    PetscCall(PetscFree2(wd, md));
   }
   for (PetscInt q = 0; q < d->nmasses; q++) {
     PetscInt n = d->masses[q].node;
@@ -621,8 +646,9 @@ static PetscErrorCode ShellOptions(const CmsDeck *d, PetscInt p, PetscReal wtmas
 
 /* RBE2 s (all dependents follow the independent node rigidly) or RBE3 (the reference node moves
    with the weighted least-squares fit of the nodes' translations) as a spider; an RBE3 with
-   unequal weights gets its weight groups (one per distinct weight; a node listed in several
-   groups weighs their sum, as in the least-squares sum over the card's entries). */
+   unequal weights or components Ci other than 123 gets its weight groups (one per distinct
+   weight and component set; a node listed in several groups weighs their sum in each component,
+   as in the least-squares sum over the card's entries). */
 static PetscErrorCode SpiderOptions(const CmsDeck *d, const DeckRoles *r, PetscInt s, Text *o, Text *spiders)
 {
   char          g[64], on[CMS_NAME_LEN];
@@ -650,17 +676,26 @@ static PetscErrorCode SpiderOptions(const CmsDeck *d, const DeckRoles *r, PetscI
       PetscInt c = e->comp[k] & (r->rot[e->nodes[k]] ? MASK_ALL : MASK_TRAN);
       char dig[8];
       MaskDigits(e->comp[k], dig);
-      if (c != MASK_TRAN) PetscCall(Fail(d, src, "RBE3 %" PetscInt_FMT ": components %s of node %" PetscInt_FMT "; only the translations (C = 123) of the weighted nodes are supported (other Ci, and rotations of the weighted nodes, are not)", e->id, dig, d->node_id[e->nodes[k]]));
+      if (c & ~MASK_TRAN) PetscCall(Fail(d, src, "RBE3 %" PetscInt_FMT ": components %s of node %" PetscInt_FMT "; rotations (4, 5, 6) of the weighted nodes are not supported, only translations (Ci of digits 1-3)", e->id, dig, d->node_id[e->nodes[k]]));
+      if (!c) PetscCall(Fail(d, src, "RBE3 %" PetscInt_FMT ": components %s of node %" PetscInt_FMT ", a node of solid elements only, name no translation (its rotations are no DOF)", e->id, dig, d->node_id[e->nodes[k]]));
     }
     PetscCall(TextAdd(spiders, "%s%s:rbe3", spiders->len ? "," : "", g));
     {
       PetscReal *wd;
-      PetscInt   nd;
-      PetscCall(PetscMalloc1(e->n, &wd));
-      PetscCall(Rbe3DistinctWeights(e, wd, &nd));
-      if (nd > 1) PetscCall(TextAdd(o, "-spider_%s_weights ", on));
-      for (PetscInt k = 0; k < nd && nd > 1; k++) PetscCall(TextAdd(o, "%s%s/w%" PetscInt_FMT ":%.17g%s", k ? "," : "", g, k + 1, (double)wd[k], k + 1 < nd ? "" : "\n"));
-      PetscCall(PetscFree(wd));
+      PetscInt   nd, *md;
+      PetscCall(PetscMalloc2(e->n, &wd, e->n, &md));
+      PetscCall(Rbe3WeightGroups(e, wd, md, &nd));
+      if (Rbe3NeedsGroups(nd, md)) {
+        PetscCall(TextAdd(o, "-spider_%s_weights ", on));
+        for (PetscInt k = 0; k < nd; k++) {
+          char comps[8] = "";
+          if (md[k] != MASK_TRAN)
+            for (PetscInt c = 0, l = 0; c < 3; c++)
+              if (md[k] & (1 << c)) comps[l++] = "xyz"[c], comps[l] = 0;
+          PetscCall(TextAdd(o, "%s%s/w%" PetscInt_FMT ":%.17g%s%s%s", k ? "," : "", g, k + 1, (double)wd[k], comps[0] ? ":" : "", comps, k + 1 < nd ? "" : "\n"));
+        }
+      }
+      PetscCall(PetscFree2(wd, md));
     }
   }
   if (r->mesh[n] >= 0) PetscCall(TextAdd(o, "-spider_%s_node %" PetscInt_FMT "\n", on, d->node_id[n]));
