@@ -15,7 +15,7 @@
    on the end face gives the free-free frequencies of the same mass without offset on the RBE2
    node moved to the mass centre (the same rigid body), to 1e-10; so does the offset given as the
    centre's basic coordinates (CID -1) and in a rotated CORD2R (offset and inertia in that
-   system). The rigid-body mass properties of the model (-invariants rigid) are the bar's plus
+   system), and the Gmsh mesh with the equivalent -pointmass_<group>_offset. The rigid-body mass properties of the model (-invariants rigid) are the bar's plus
    the point mass at its centre: total mass, first moment and the inertia about the origin
    (parallel-axis theorem), closed forms, to 1e-12.
 Run with --np 1 and --np 2."""
@@ -193,8 +193,14 @@ def test_conm2_offset(c, tmp, np_):
         path = os.path.join(tmp, "conm2_" + str(len(runs)) + ".bdf")
         open(path, "w").write(text + cards + "ENDDATA\n")
         runs[name] = fr.run(["-mesh", path, "-cms_method", "modal", "-cms_nmodes", 12, "-free_eps_tol", "1e-13", "-invariants", "rigid"], ranks=np_)
+    # the same model from the Gmsh mesh with -pointmass_<group>_offset
+    runs["Gmsh mesh, -pointmass_end_b_offset"] = fr.run(["-mesh", fr.mesh("bar_tet10"), *fr.material(E, NU, RHO), "-spider", "end_b",
+                                                         "-spider_end_b_point", ",".join(repr(float(v)) for v in cb_), "-pointmass", "end_b",
+                                                         "-pointmass_end_b_m", repr(m), "-pointmass_end_b_offset", ",".join(repr(float(v)) for v in X),
+                                                         "-pointmass_end_b_inertia", ",".join(repr(float(v)) for v in (J[0, 0], J[1, 1], J[2, 2], J[0, 1], J[1, 2], J[0, 2])),
+                                                         "-cms_method", "modal", "-cms_nmodes", 12, "-free_eps_tol", "1e-13", "-invariants", "rigid"], ranks=np_)
     ref = fr.elastic_frequencies(runs["no offset, RBE2 node at the centre"])
-    for name in list(decks)[:3]:
+    for name in list(decks)[:3] + ["Gmsh mesh, -pointmass_end_b_offset"]:
         f = fr.elastic_frequencies(runs[name])
         c.equal(f"CONM2 {name}: elastic modes", len(f), len(ref))
         if len(f) == len(ref):
@@ -208,7 +214,7 @@ def test_conm2_offset(c, tmp, np_):
         return Jc + mass * (xx @ xx * np.eye(3) - np.outer(xx, xx))
     Jbox = mb / 12 * np.diag([DIMS[1] ** 2 + DIMS[2] ** 2, DIMS[0] ** 2 + DIMS[2] ** 2, DIMS[0] ** 2 + DIMS[1] ** 2])
     I7 = about_origin(mb, cbox, Jbox) + about_origin(m, xc, J)
-    for name in list(decks)[:3]:
+    for name in list(decks)[:3] + ["Gmsh mesh, -pointmass_end_b_offset"]:
         res = runs[name]
         c.close(f"CONM2 {name}: total mass I1", float(res["/invariants/I1"][0]), mb + m, rtol=1e-12, why="rho V + m")
         c.less(f"CONM2 {name}: first moment I2 vs rho V c_box + m x_centre", float(np.max(np.abs(res["/invariants/I2"] - (mb * cbox + m * xc)))) / (mb + m), 1e-12)
