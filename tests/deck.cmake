@@ -61,3 +61,13 @@ foreach(np 1 2)
   cms_py_test(NAME deck_shells_np${np} SCRIPT test_deck_shells.py ARGS --np ${np})
   set_tests_properties(deck_shells_np${np} PROPERTIES PROCESSORS ${np})
 endforeach()
+# Nastran RBE3 with unequal weights (reference motion = the weighted rigid fit, recomputed with
+# numpy) and CONM2 with an offset mass centre (CID 0, -1, CORD2R: the frequencies of the mass on a
+# moved RBE2 node; rigid-body mass properties in closed form).
+foreach(np 1 2)
+  cms_py_test(NAME deck_rbe3_conm2_np${np} SCRIPT test_deck_rbe3_conm2.py ARGS --np ${np})
+  set_tests_properties(deck_rbe3_conm2_np${np} PROPERTIES PROCESSORS ${np})
+endforeach()
+# The readers' decimal conversion without strtod (DeckFastReal) equals strtod bit for bit on
+# random decimals, midpoint cases and 17-digit doubles; non-decimals are left to strtod.
+cms_c_test(NAME test_deck_decimal SOURCES test_deck_decimal.c NP 1)

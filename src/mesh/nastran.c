@@ -24,7 +24,10 @@
 
 /* One data field of the current card: text (trimmed) in the card's pool, and its line. */
 typedef struct {
-  PetscInt off, len, line;
+  PetscInt   off, len, line;
+  char       kind; /* typed value, parsed once (FParse): 0 not yet, 'B' blank, 'I' integer, 'R' real, 'S' text */
+  PetscInt64 iv;
+  PetscReal  rv;
 } NasField;
 
 /* A THRU range of node ids (SPC1, ASET1, SET1) expanded over the nodes that exist. */
@@ -121,6 +124,13 @@ static void Printable(const char *s, PetscInt n, char out[48])
   out[k] = 0;
 }
 
+/* Field i as printable text, for messages (evaluated only when a check fails). */
+static const char *FTok(const NasReader *rd, PetscInt i, char out[48])
+{
+  Printable(rd->pool + rd->f[i].off, rd->f[i].len, out);
+  return out;
+}
+
 /* Integer: [+-]digits. */
 static PetscBool ParseInt(const char *s, PetscInt n, PetscInt64 *v)
 {
@@ -131,9 +141,9 @@ static PetscBool ParseInt(const char *s, PetscInt n, PetscInt64 *v)
   if (n > 0 && (s[0] == '+' || s[0] == '-')) neg = (PetscBool)(s[i++] == '-');
   if (i >= n) return PETSC_FALSE;
   for (; i < n; i++) {
-    if (s[i] < '0' || s[i] > '9') return PETSC_FALSE;
-    if (val > 100000000000LL) return PETSC_FALSE;
-    val = 10 * val + (s[i] - '0');
+    const unsigned d = (unsigned)(s[i] - '0');
+    if (d > 9 || val > 100000000000LL) return PETSC_FALSE;
+    val = 10 * val + d;
   }
   *v = neg ? -val : val;
   return PETSC_TRUE;
@@ -176,10 +186,25 @@ static PetscBool ParseReal(const char *s, PetscInt n, PetscReal *v)
   }
   if (!point && (!expo || !letter)) return PETSC_FALSE;
   buf[k] = 0;
-  val    = strtod(buf, &end);
+  if (DeckFastReal(buf, k, v)) return PETSC_TRUE;
+  val = strtod(buf, &end);
   if (*end || !isfinite(val)) return PETSC_FALSE;
   *v = (PetscReal)val;
   return PETSC_TRUE;
+}
+
+/* The typed value of field i, parsed once per card (the handlers and CardHash share it). */
+static char FParse(NasReader *rd, PetscInt i)
+{
+  NasField *f = &rd->f[i];
+  if (!f->kind) {
+    const char *t = rd->pool + f->off;
+    if (!f->len) f->kind = 'B';
+    else if (ParseInt(t, f->len, &f->iv)) f->kind = 'I';
+    else if (ParseReal(t, f->len, &f->rv)) f->kind = 'R';
+    else f->kind = 'S';
+  }
+  return f->kind;
 }
 
 /* Integer field in [lo, hi]; blank gives def (or is an error when required). */
@@ -194,13 +219,12 @@ static PetscErrorCode FInt(NasReader *rd, PetscInt i, const char *what, PetscBoo
     *v = def;
     PetscFunctionReturn(0);
   }
-  Printable(FText(rd, i), rd->f[i].len, tok);
-  if (!ParseInt(FText(rd, i), rd->f[i].len, &val)) {
-    PetscReal r;
-    NasCheck(rd, !ParseReal(FText(rd, i), rd->f[i].len, &r), i, "%s must be an integer, found the real '%s'", what, tok);
-    NasCheck(rd, PETSC_FALSE, i, "%s: expected an integer, found '%s'", what, tok);
+  if (FParse(rd, i) != 'I') {
+    NasCheck(rd, rd->f[i].kind != 'R', i, "%s must be an integer, found the real '%s'", what, FTok(rd, i, tok));
+    NasCheck(rd, PETSC_FALSE, i, "%s: expected an integer, found '%s'", what, FTok(rd, i, tok));
   }
-  NasCheck(rd, val >= lo && val <= hi, i, "%s = %s out of range [%" PetscInt64_FMT ", %" PetscInt64_FMT "]", what, tok, lo, hi);
+  val = rd->f[i].iv;
+  NasCheck(rd, val >= lo && val <= hi, i, "%s = %s out of range [%" PetscInt64_FMT ", %" PetscInt64_FMT "]", what, FTok(rd, i, tok), lo, hi);
   *v = (PetscInt)val;
   PetscFunctionReturn(0);
 }
@@ -208,8 +232,7 @@ static PetscErrorCode FInt(NasReader *rd, PetscInt i, const char *what, PetscBoo
 /* Real field; blank gives def (or is an error when required). */
 static PetscErrorCode FReal(NasReader *rd, PetscInt i, const char *what, PetscBool required, PetscReal def, PetscReal *v)
 {
-  char       tok[48];
-  PetscInt64 iv;
+  char tok[48];
 
   PetscFunctionBeginUser;
   if (FBlank(rd, i)) {
@@ -217,11 +240,11 @@ static PetscErrorCode FReal(NasReader *rd, PetscInt i, const char *what, PetscBo
     *v = def;
     PetscFunctionReturn(0);
   }
-  Printable(FText(rd, i), rd->f[i].len, tok);
-  if (!ParseReal(FText(rd, i), rd->f[i].len, v)) {
-    NasCheck(rd, !ParseInt(FText(rd, i), rd->f[i].len, &iv), i, "%s must be a real (with a decimal point), found the integer '%s'", what, tok);
-    NasCheck(rd, PETSC_FALSE, i, "%s: expected a real number, found '%s'", what, tok);
+  if (FParse(rd, i) != 'R') {
+    NasCheck(rd, rd->f[i].kind != 'I', i, "%s must be a real (with a decimal point), found the integer '%s'", what, FTok(rd, i, tok));
+    NasCheck(rd, PETSC_FALSE, i, "%s: expected a real number, found '%s'", what, FTok(rd, i, tok));
   }
+  *v = rd->f[i].rv;
   PetscFunctionReturn(0);
 }
 
@@ -236,9 +259,8 @@ static PetscErrorCode FComp(NasReader *rd, PetscInt i, const char *what, PetscBo
     NasCheck(rd, !required, i < rd->nf ? i : 0, "%s is required (field %" PetscInt_FMT " is blank)", what, i);
     PetscFunctionReturn(0);
   }
-  Printable(FText(rd, i), rd->f[i].len, tok);
   NasCheck(rd, !(rd->f[i].len == 1 && FText(rd, i)[0] == '0'), i, "%s = 0 (scalar points) is not supported", what);
-  NasCheck(rd, DeckComponents(FText(rd, i), rd->f[i].len, PETSC_FALSE, mask), i, "%s: expected component digits 1-6 (e.g. 123456), found '%s'", what, tok);
+  NasCheck(rd, DeckComponents(FText(rd, i), rd->f[i].len, PETSC_FALSE, mask), i, "%s: expected component digits 1-6 (e.g. 123456), found '%s'", what, FTok(rd, i, tok));
   PetscFunctionReturn(0);
 }
 
@@ -273,31 +295,28 @@ static PetscErrorCode FZero(NasReader *rd, PetscInt i, const char *what, const c
 
 /* Hash of the card's typed values (numbers by value, text upper-case; trailing blanks
    ignored), so that an identical duplicate written differently ("1." vs "1.0") is recognized. */
-static uint64_t CardHash(const NasReader *rd)
+static uint64_t CardHash(NasReader *rd)
 {
   uint64_t h    = DeckHash(DECK_HASH_INIT, rd->name, strlen(rd->name));
   PetscInt last = rd->nf - 1;
 
   while (last > 0 && FBlank(rd, last)) last--;
   for (PetscInt i = 1; i <= last; i++) {
-    const char *s = FText(rd, i);
-    PetscInt    n = rd->f[i].len;
-    PetscInt64  iv;
-    PetscReal   rv;
-    char        tag;
-    if (!n) {
-      tag = 'B';
-      h   = DeckHash(h, &tag, 1);
-    } else if (ParseInt(s, n, &iv)) {
-      tag = 'I';
-      h   = DeckHash(DeckHash(h, &tag, 1), &iv, sizeof(iv));
-    } else if (ParseReal(s, n, &rv)) {
-      tag = 'R';
+    const char *s   = FText(rd, i);
+    PetscInt    n   = rd->f[i].len;
+    char        tag = FParse(rd, i);
+    if (tag == 'B') {
+      h = DeckHashWord(h, (uint64_t)tag);
+    } else if (tag == 'I') {
+      h = DeckHashWord(DeckHashWord(h, (uint64_t)tag), (uint64_t)rd->f[i].iv);
+    } else if (tag == 'R') {
+      PetscReal rv = rd->f[i].rv;
+      uint64_t  w;
       if (rv == 0) rv = 0; /* -0.0 == 0.0 */
-      h = DeckHash(DeckHash(h, &tag, 1), &rv, sizeof(rv));
+      memcpy(&w, &rv, sizeof(w));
+      h = DeckHashWord(DeckHashWord(h, (uint64_t)tag), w);
     } else {
-      tag = 'S';
-      h   = DeckHash(h, &tag, 1);
+      h = DeckHash(h, &tag, 1);
       for (PetscInt k = 0; k < n; k++) {
         char c = (char)toupper((unsigned char)s[k]);
         h      = DeckHash(h, &c, 1);
@@ -1159,21 +1178,29 @@ static PetscErrorCode FlushCard(NasReader *rd)
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode AddField(NasReader *rd, const char *s, PetscInt n, PetscInt line)
+/* Room for the fields of one line of n characters: at most 9 (name or marker, 8 data fields),
+   at most n + 9 bytes of text with their terminators. */
+static PetscErrorCode LineRoom(NasReader *rd, PetscInt n)
 {
   PetscFunctionBeginUser;
+  PetscCall(DeckGrow(sizeof(NasField), rd->nf + 9, &rd->cap_f, (void **)&rd->f));
+  PetscCall(DeckGrow(1, (PetscInt64)rd->npool + n + 9, &rd->cap_pool, (void **)&rd->pool));
+  PetscFunctionReturn(0);
+}
+
+/* Field text s[0..n) (trimmed) of the current line; LineRoom made room for it. */
+static inline void AddField(NasReader *rd, const char *s, PetscInt n, PetscInt line)
+{
   while (n > 0 && (s[0] == ' ' || s[0] == '\t')) s++, n--;
   while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '\t')) n--;
-  PetscCall(DeckGrow(sizeof(NasField), rd->nf + 1, &rd->cap_f, (void **)&rd->f));
-  PetscCall(DeckGrow(1, (PetscInt64)rd->npool + n + 1, &rd->cap_pool, (void **)&rd->pool));
   memcpy(rd->pool + rd->npool, s, (size_t)n);
   rd->pool[rd->npool + n] = 0;
   rd->f[rd->nf].off       = rd->npool;
   rd->f[rd->nf].len       = n;
   rd->f[rd->nf].line      = line;
+  rd->f[rd->nf].kind      = 0;
   rd->npool += n + 1;
   rd->nf++;
-  PetscFunctionReturn(0);
 }
 
 /* Start a new card named by the first field s[0..n) (upper-cased, '*' removed). */
@@ -1186,13 +1213,18 @@ static PetscErrorCode StartCard(NasReader *rd, const char *s, PetscInt n, CmsDec
   PetscCall(FlushCard(rd));
   while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '*')) n--;
   while (n > 0 && s[0] == ' ') s++, n--;
-  Printable(s, n, tok);
   rd->src = src;
   for (k = 0; k < n && k < NAS_NAME_LEN - 1; k++) rd->name[k] = (char)toupper((unsigned char)s[k]);
   rd->name[k] = 0;
   for (PetscInt i = 0; i < n; i++)
-    DeckCheck(rd->b, isalnum((unsigned char)s[i]) && i < 8, src, "'%s' is not a card name", tok);
-  DeckCheck(rd->b, isalpha((unsigned char)s[0]), src, "'%s' is not a card name", tok);
+    if (PetscUnlikely(!isalnum((unsigned char)s[i]) || i >= 8)) {
+      Printable(s, n, tok);
+      DeckCheck(rd->b, PETSC_FALSE, src, "'%s' is not a card name", tok);
+    }
+  if (PetscUnlikely(!isalpha((unsigned char)s[0]))) {
+    Printable(s, n, tok);
+    DeckCheck(rd->b, PETSC_FALSE, src, "'%s' is not a card name", tok);
+  }
   rd->nf    = 1;
   rd->npool = 0;
   rd->f[0].off = rd->f[0].len = 0;
@@ -1207,8 +1239,8 @@ static PetscErrorCode ExpandTabs(NasReader *rd, const char *s, PetscInt n, Petsc
   PetscInt k = 0;
 
   PetscFunctionBeginUser;
+  PetscCall(DeckGrow(1, 8 * (PetscInt64)n + 9, &rd->cap_line, (void **)&rd->line)); /* a tab is at most 8 columns */
   for (PetscInt i = 0; i < n; i++) {
-    PetscCall(DeckGrow(1, (PetscInt64)k + 9, &rd->cap_line, (void **)&rd->line));
     if (s[i] == '\t') {
       do rd->line[k++] = ' ';
       while (k % 8);
@@ -1240,12 +1272,13 @@ static PetscErrorCode BulkLine(NasReader *rd, const char *s, PetscInt n, CmsDeck
     cont  = (PetscBool)(nfirst == 0 || first[0] == '+' || first[0] == '*');
     if (!cont) PetscCall(StartCard(rd, first, nfirst, src));
     else DeckCheck(rd->b, rd->open, src, "continuation line without a card before it");
+    PetscCall(LineRoom(rd, n));
     maxdata = large ? 4 : 8;
     p       = comma + 1;
     for (;;) {
       const char *q   = memchr(p, ',', (size_t)(end - p));
       PetscInt    len = (PetscInt)((q ? q : end) - p);
-      if (ndata < maxdata) PetscCall(AddField(rd, p, len, src.line));
+      if (ndata < maxdata) AddField(rd, p, len, src.line);
       else {
         /* the field after the data is the continuation marker; nothing may follow it */
         DeckCheck(rd->b, !q, src, "%s: free-field line with more than %" PetscInt_FMT " data fields (a line holds the name, %" PetscInt_FMT " fields and a continuation field)", rd->name, maxdata, maxdata);
@@ -1254,11 +1287,13 @@ static PetscErrorCode BulkLine(NasReader *rd, const char *s, PetscInt n, CmsDeck
       if (!q) break;
       p = q + 1;
     }
-    for (; ndata < maxdata; ndata++) PetscCall(AddField(rd, "", 0, src.line));
+    for (; ndata < maxdata; ndata++) AddField(rd, "", 0, src.line);
   } else {
-    PetscInt m = 0, w, nd;
-    PetscCall(ExpandTabs(rd, s, n, &m));
-    s      = rd->line;
+    PetscInt m = n, w, nd;
+    if (memchr(s, '\t', (size_t)n)) {
+      PetscCall(ExpandTabs(rd, s, n, &m));
+      s = rd->line;
+    }
     first  = s;
     nfirst = PetscMin(m, 8);
     {
@@ -1270,13 +1305,14 @@ static PetscErrorCode BulkLine(NasReader *rd, const char *s, PetscInt n, CmsDeck
       if (!cont) PetscCall(StartCard(rd, first + a, z - a, src));
       else DeckCheck(rd->b, rd->open, src, "continuation line without a card before it");
     }
+    PetscCall(LineRoom(rd, m));
     w  = large ? 16 : 8;
     nd = large ? 4 : 8;
     /* columns 73-80 hold the continuation field; anything past column 80 is ignored */
     for (PetscInt k = 0; k < nd; k++) {
       PetscInt c0 = 8 + k * w, c1 = c0 + w;
-      if (c0 >= m) PetscCall(AddField(rd, "", 0, src.line));
-      else PetscCall(AddField(rd, s + c0, PetscMin(c1, m) - c0, src.line));
+      if (c0 >= m) AddField(rd, "", 0, src.line);
+      else AddField(rd, s + c0, PetscMin(c1, m) - c0, src.line);
     }
   }
   PetscFunctionReturn(0);
@@ -1284,7 +1320,9 @@ static PetscErrorCode BulkLine(NasReader *rd, const char *s, PetscInt n, CmsDeck
 
 static PetscBool StartsWord(const char *s, PetscInt n, const char *word)
 {
-  size_t l = strlen(word);
+  size_t l;
+  if (n < 1 || toupper((unsigned char)s[0]) != word[0]) return PETSC_FALSE;
+  l = strlen(word);
   return (PetscBool)((size_t)n >= l && !strncasecmp(s, word, l) && ((size_t)n == l || !isalnum((unsigned char)s[l])));
 }
 
