@@ -15,8 +15,7 @@
 
 /* Eigenpairs as a reduction takes them: B-normalized eigenvectors in a dense matrix V with the
    row layout of A, lambda in (rad/s)^2, resid the relative residuals
-   ||K x - lambda M x|| / (max(|lambda|, |sigma|) ||M x||) (blocklanczos: computed; other types:
-   SLEPc's EPSComputeError, relative). */
+   ||K x - lambda M x|| / (max(|lambda|, |sigma|) ||M x||), dimensionless for every EPS type. */
 typedef struct {
   PetscInt   nconv;
   Mat        V;

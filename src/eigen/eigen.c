@@ -175,6 +175,49 @@ PetscErrorCode CmsEigenSetProblem(EPS eps, CmsFactor f, Mat B, PetscReal sigma, 
   PetscFunctionReturn(0);
 }
 
+/* The relative residuals ||A x - mu B x|| / (max(|lambda|, |sigma|) ||B x||) of the eigenpairs
+   of another EPS type than blocklanczos, as the block solver defines them (A x - mu B x =
+   K x - lambda M x). SLEPc's EPSComputeError(EPS_ERROR_RELATIVE) divides by |mu| ||x||_2 instead:
+   for B-normalized x that ratio carries the unit of B (mass), grows as L^3 with the length unit
+   of the mesh and is no test of convergence. */
+static PetscErrorCode TrueResiduals(EPS eps, PetscReal sigma, CmsEigenResult *res)
+{
+  Mat                A, B, AX, BX;
+  const PetscScalar *ax, *bx;
+  PetscReal         *acc;
+  PetscInt           n, lda, ldb, nev = res->nconv;
+
+  PetscFunctionBeginUser;
+  PetscCall(EPSGetOperators(eps, &A, &B));
+  PetscCall(CmsMatMatMult(A, res->V, MAT_INITIAL_MATRIX, &AX));
+  PetscCall(CmsMatMatMult(B, res->V, MAT_INITIAL_MATRIX, &BX));
+  PetscCall(MatGetLocalSize(res->V, &n, NULL));
+  PetscCall(PetscCalloc1(2 * PetscMax(nev, 1), &acc));
+  PetscCall(MatDenseGetLDA(AX, &lda));
+  PetscCall(MatDenseGetLDA(BX, &ldb));
+  PetscCall(MatDenseGetArrayRead(AX, &ax));
+  PetscCall(MatDenseGetArrayRead(BX, &bx));
+  for (PetscInt j = 0; j < nev; j++) {
+    PetscReal mu = res->lambda[j] - sigma;
+    for (PetscInt i = 0; i < n; i++) {
+      PetscReal r = PetscRealPart(ax[i + j * lda]) - mu * PetscRealPart(bx[i + j * ldb]);
+      acc[2 * j] += r * r;
+      acc[2 * j + 1] += PetscSqr(PetscRealPart(bx[i + j * ldb]));
+    }
+  }
+  PetscCall(MatDenseRestoreArrayRead(AX, &ax));
+  PetscCall(MatDenseRestoreArrayRead(BX, &bx));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, acc, (PetscMPIInt)(2 * nev), MPIU_REAL, MPIU_SUM, PetscObjectComm((PetscObject)eps)));
+  for (PetscInt j = 0; j < nev; j++) {
+    PetscReal scale = PetscMax(PetscAbsReal(res->lambda[j]), PetscAbsReal(sigma)) * PetscSqrtReal(acc[2 * j + 1]);
+    res->resid[j]   = scale > 0 ? PetscSqrtReal(acc[2 * j]) / scale : (acc[2 * j] > 0 ? PETSC_MAX_REAL : 0.0);
+  }
+  PetscCall(PetscFree(acc));
+  PetscCall(MatDestroy(&AX));
+  PetscCall(MatDestroy(&BX));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CmsEigenSolve(EPS eps, CmsEigenResult *res)
 {
   MPI_Comm       comm = PetscObjectComm((PetscObject)eps);
@@ -213,9 +256,9 @@ PetscErrorCode CmsEigenSolve(EPS eps, CmsEigenResult *res)
     PetscCall(MatDenseRestoreColumnVecWrite(res->V, i, &x));
     /* the block solver's error estimates are its true relative residuals */
     if (block) PetscCall(EPSGetErrorEstimate(eps, i, &res->resid[i]));
-    else PetscCall(EPSComputeError(eps, i, EPS_ERROR_RELATIVE, &res->resid[i]));
     res->lambda[i] = PetscRealPart(mu) + p->sigma;
   }
+  if (!block) PetscCall(TrueResiduals(eps, p->sigma, res));
   PetscFunctionReturn(0);
 }
 

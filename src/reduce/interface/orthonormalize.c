@@ -58,7 +58,7 @@ static void SetOrigins(CmsReduction red)
 static PetscErrorCode CanonicalRigidBasis(CmsReduction red)
 {
   PetscInt   nz = red->nrigid, nr = red->nr, k = 0, nc = 0;
-  PetscReal *C, *U, *tmp, cmax = 0;
+  PetscReal *C, *U, *tmp, Grr[36];
   Mat        MR = NULL, Pr;
 
   PetscFunctionBeginUser;
@@ -68,14 +68,12 @@ static PetscErrorCode CanonicalRigidBasis(CmsReduction red)
   PetscCall(CmsMatMatMult(red->M, red->R, MAT_INITIAL_MATRIX, &MR));
   PetscCall(MatDenseGetSubMatrix(red->Phi, PETSC_DECIDE, PETSC_DECIDE, 0, nz, &Pr));
   PetscCall(CmsDenseLocalGram(Pr, MR, C)); /* C (nz x nc) = Phi_r^T M R: the projections */
+  PetscCall(CmsDenseLocalGram(red->R, MR, Grr));
   for (PetscInt j = 0; j < nz; j++) C[j + (nc + j) * nz] = 1; /* then the unit directions */
-  for (PetscInt j = 0; j < nc; j++) {
-    PetscReal s = 0;
-    for (PetscInt i = 0; i < nz; i++) s += C[i + j * nz] * C[i + j * nz];
-    cmax = PetscMax(cmax, PetscSqrtReal(s));
-  }
   for (PetscInt j = 0; j < nc + nz && k < nz; j++) {
-    PetscReal *c = &C[j * nz], nrm = 0, ref = j < nc ? cmax : 1;
+    /* a motion's projection is compared with its own M-norm, |C_j| <= ||R_j||_M: translations
+       (unit entries) and rotations (entries of the part's size) alike, whatever the unit of length */
+    PetscReal *c = &C[j * nz], nrm = 0, ref = j < nc ? PetscSqrtReal(PetscMax(Grr[j + j * nc], 0.0)) : 1;
     for (PetscInt pass = 0; pass < 2; pass++)
       for (PetscInt l = 0; l < k; l++) {
         PetscReal d = 0;
@@ -84,7 +82,7 @@ static PetscErrorCode CanonicalRigidBasis(CmsReduction red)
       }
     for (PetscInt i = 0; i < nz; i++) nrm += c[i] * c[i];
     nrm = PetscSqrtReal(nrm);
-    if (nrm <= 1e-6 * ref) continue; /* this motion is not (or no longer) in the rigid subspace */
+    if (!(nrm > 1e-6 * ref)) continue; /* this motion is not (or no longer) in the rigid subspace */
     for (PetscInt i = 0; i < nz; i++) U[i + k * nz] = c[i] / nrm;
     k++;
   }

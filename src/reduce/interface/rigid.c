@@ -2,13 +2,18 @@
 #include "flexcms/private/reduceimpl.h"
 #include <petscblaslapack.h>
 
+/* Geometric motions whose scaled M-Gram eigenvalue is below this fraction of the largest are
+   dependent (a part with fewer than 3 non-collinear nodes, or one whose DOF do not carry every
+   motion). */
+#define RIGID_INDEPENDENT_RTOL 1e-12
+
 /* Rigid-body modes: the combinations of the geometric motions R that K annihilates, checked by
    ||K phi|| <= rigid_check_tol ||K||_inf ||phi||, M-orthonormal. A supported part has none (or
    fewer than 6). */
 PetscErrorCode CmsReductionRigidModes(CmsReduction red, PetscReal check_tol, Mat *Phir, PetscInt *nrig)
 {
   Mat       MR, Rt, KRt;
-  PetscReal G[36], s[6], Kr[36], mu[6], knorm, W[36], V[36], smax = 0, *acc;
+  PetscReal G[36], s[6], dg[6], Kr[36], mu[6], knorm, W[36], V[36], smax = 0, *acc;
   PetscInt  k = 0, nr = 0, n;
 
   PetscFunctionBeginUser;
@@ -19,6 +24,14 @@ PetscErrorCode CmsReductionRigidModes(CmsReduction red, PetscReal check_tol, Mat
   PetscCall(CmsMatMatMult(red->M, red->R, MAT_INITIAL_MATRIX, &MR));
   PetscCall(CmsDenseLocalGram(red->R, MR, G));
   PetscCall(MatDestroy(&MR));
+  /* The translations have unit entries and the rotations entries of the size L of the part: G's
+     diagonal is (m, m, m, ~m L^2, ...). Its eigenvalues are compared after the diagonal scaling
+     D = diag(G)^{-1/2}, so that the test of independence does not depend on the unit of length
+     (unscaled, a drop tolerance on eig(G) removes the translations of a large part and the
+     rotations of a small one). W = D U S^{-1/2} from D G D = U S U^T: W^T G W = I. */
+  for (PetscInt j = 0; j < 6; j++) dg[j] = G[j + 6 * j] > 0 ? 1.0 / PetscSqrtReal(G[j + 6 * j]) : 0.0;
+  for (PetscInt j = 0; j < 6; j++)
+    for (PetscInt i = 0; i < 6; i++) G[i + 6 * j] *= dg[i] * dg[j];
   {
     PetscBLASInt six = 6, lwork = 36, info;
     PetscReal    work[36];
@@ -27,8 +40,8 @@ PetscErrorCode CmsReductionRigidModes(CmsReduction red, PetscReal check_tol, Mat
   }
   for (PetscInt j = 0; j < 6; j++) smax = PetscMax(smax, s[j]);
   for (PetscInt j = 0; j < 6; j++)
-    if (s[j] > 1e-12 * smax) {
-      for (PetscInt i = 0; i < 6; i++) W[i + 6 * k] = G[i + 6 * j] / PetscSqrtReal(s[j]);
+    if (s[j] > RIGID_INDEPENDENT_RTOL * smax) {
+      for (PetscInt i = 0; i < 6; i++) W[i + 6 * k] = dg[i] * G[i + 6 * j] / PetscSqrtReal(s[j]);
       k++;
     }
   /* Rt = R W: M-orthonormal geometric motions */
