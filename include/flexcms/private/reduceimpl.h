@@ -102,6 +102,8 @@ PetscErrorCode CmsReductionFactorAt(CmsReduction red, PetscReal sigma, Mat *A);
 /* -cms_fmax: the number of normal modes of (A, B) below (2 pi fmax)^2 by the Sturm count, less
    nexclude; *nmodes unchanged when -cms_fmax is not given. */
 PetscErrorCode CmsReductionModesBelowFmax(CmsReduction red, Mat A, Mat B, PetscInt nexclude, PetscInt *nmodes);
+/* The option that set the number of normal modes, for an error message: -cms_nmodes or -cms_fmax. */
+PetscErrorCode CmsReductionModesSource(CmsReduction red, char buf[], size_t len);
 PetscErrorCode CmsReductionCheckFmax(CmsReduction red, const CmsEigenResult *eig);
 /* The rigid-body modes among the geometric motions red->R (M-orthonormal, checked against K:
    ||K phi|| <= check_tol ||K||_inf ||phi||). */

@@ -19,6 +19,8 @@ static PetscErrorCode CheckOptions(CmsReduction red)
   PetscCheck(red->dependent_tol >= 0 && red->dependent_tol < 1, comm, PETSC_ERR_USER_INPUT, "-cms_dependent_tol %g must lie in [0, 1)", (double)red->dependent_tol);
   PetscCheck(red->resid_tol > 0, comm, PETSC_ERR_USER_INPUT, "-cms_residual_tol %g must be positive", (double)red->resid_tol);
   PetscCheck(red->fmax >= 0, comm, PETSC_ERR_USER_INPUT, "-cms_fmax %g must be non-negative (Hz)", (double)red->fmax);
+  /* the Sturm count factors K - (2 pi fmax)^2 M: its shift must be a finite number */
+  PetscCheck(red->fmax < PetscSqrtReal(PETSC_MAX_REAL) / (4 * PETSC_PI) * 1e-3, comm, PETSC_ERR_USER_INPUT, "-cms_fmax %g Hz: too large, (2 pi fmax)^2 times the mass matrix overflows; no mesh has a mode that high: lower -cms_fmax", (double)red->fmax);
   PetscCheck(red->fmin >= 0, comm, PETSC_ERR_USER_INPUT, "-cms_fmin %g must be non-negative (Hz)", (double)red->fmin);
   PetscCheck(!(red->fmax > 0 && red->fmin >= red->fmax), comm, PETSC_ERR_USER_INPUT, "-cms_fmin %g must be below -cms_fmax %g (Hz)", (double)red->fmin, (double)red->fmax);
   PetscFunctionReturn(0);

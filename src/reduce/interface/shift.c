@@ -69,11 +69,37 @@ PetscErrorCode CmsReductionFactorAt(CmsReduction red, PetscReal sigma, Mat *A)
   PetscFunctionReturn(0);
 }
 
+/* Equations of B with a zero diagonal entry. B is positive semi-definite, so such a row is zero
+   (|B_ij| <= sqrt(B_ii B_jj)) and each is an infinite eigenvalue of (A, B): massless DOF, RBE3
+   multipliers, the boundary rows Craig-Bampton decouples. */
+static PetscErrorCode ZeroDiagonalRows(Mat B, PetscInt *nzero)
+{
+  Vec                d;
+  const PetscScalar *v;
+  PetscInt           n;
+
+  PetscFunctionBeginUser;
+  *nzero = 0;
+  PetscCall(MatCreateVecs(B, &d, NULL));
+  PetscCall(MatGetDiagonal(B, d));
+  PetscCall(VecGetLocalSize(d, &n));
+  PetscCall(VecGetArrayRead(d, &v));
+  for (PetscInt i = 0; i < n; i++) *nzero += PetscRealPart(v[i]) == 0;
+  PetscCall(VecRestoreArrayRead(d, &v));
+  PetscCall(VecDestroy(&d));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, nzero, 1, MPIU_INT, MPI_SUM, PetscObjectComm((PetscObject)B)));
+  PetscFunctionReturn(0);
+}
+
 /* -cms_fmax: the number of normal modes of (A, B) below (2 pi fmax)^2 by the Sturm count, less
-   nexclude (rigid modes handled separately); *nmodes unchanged when -cms_fmax is not given. */
+   nexclude (rigid modes handled separately); *nmodes unchanged when -cms_fmax is not given. A
+   cutoff above every finite eigenvalue (the count reaches N - zero rows of B - multipliers, the
+   dimension of the problem) asks for the whole spectrum: an input error naming -cms_fmax. */
 PetscErrorCode CmsReductionModesBelowFmax(CmsReduction red, Mat A, Mat B, PetscInt nexclude, PetscInt *nmodes)
 {
-  PetscInt count;
+  MPI_Comm  comm = PetscObjectComm((PetscObject)red);
+  PetscInt  count, N, nzero, nfinite;
+  PetscBool fixed;
 
   PetscFunctionBeginUser;
   if (red->fmax <= 0) PetscFunctionReturn(0);
@@ -81,9 +107,24 @@ PetscErrorCode CmsReductionModesBelowFmax(CmsReduction red, Mat A, Mat B, PetscI
   count -= red->nlag; /* each RBE3 multiplier adds one negative pivot (A - lambda B is a saddle point) */
   red->sturm_count = count;
   *nmodes          = count - nexclude;
-  PetscCall(CmsProgress(PetscObjectComm((PetscObject)red), "Sturm count: %" PetscInt_FMT " eigenvalues below %g Hz", count, (double)red->fmax));
-  PetscCheck(*nmodes > 0, PetscObjectComm((PetscObject)red), PETSC_ERR_USER_INPUT, "no normal mode below -cms_fmax %g Hz (Sturm count %" PetscInt_FMT ")", (double)red->fmax, count);
+  PetscCall(CmsProgress(comm, "Sturm count: %" PetscInt_FMT " eigenvalues below %g Hz", count, (double)red->fmax));
+  PetscCheck(*nmodes > 0, comm, PETSC_ERR_USER_INPUT, "no normal mode below -cms_fmax %g Hz (Sturm count %" PetscInt_FMT ")", (double)red->fmax, count);
+  PetscCall(MatGetSize(A, &N, NULL));
+  PetscCall(ZeroDiagonalRows(B, &nzero));
+  nfinite = N - nzero - red->nlag; /* each multiplier also removes one DOF of motion */
+  PetscCall(PetscStrcmp(red->eig_prefix, "fixed_", &fixed));
+  PetscCheck(count < nfinite, comm, PETSC_ERR_USER_INPUT, "-cms_fmax %g Hz lies above every eigenvalue of the %s: the Sturm count finds %" PetscInt_FMT " below it, as many as the problem has (%" PetscInt_FMT "); the mesh resolves no frequency that high, and a reduced model keeps the modes well below the highest: lower -cms_fmax", (double)red->fmax, fixed ? "fixed-interface problem" : "model", count, nfinite);
   red->nmodes = *nmodes;
+  PetscFunctionReturn(0);
+}
+
+/* The option that set the number of normal modes, for a message: "-cms_nmodes 20", or
+   "-cms_fmax 1e+06 Hz (Sturm count 2394)". */
+PetscErrorCode CmsReductionModesSource(CmsReduction red, char buf[], size_t len)
+{
+  PetscFunctionBeginUser;
+  if (red->fmax > 0) PetscCall(PetscSNPrintf(buf, len, "-cms_fmax %g Hz (%" PetscInt_FMT " eigenvalues below it by the Sturm count)", (double)red->fmax, red->sturm_count));
+  else PetscCall(PetscSNPrintf(buf, len, "-cms_nmodes %" PetscInt_FMT, red->nmodes));
   PetscFunctionReturn(0);
 }
 

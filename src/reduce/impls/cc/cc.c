@@ -353,7 +353,11 @@ static PetscErrorCode ComputeBasis(CmsReduction red, Work *w)
   PetscCall(NullSpaceModes(red, w));
   w->nm = red->nmodes;
   PetscCall(CmsReductionModesBelowFmax(red, red->K, red->M, w->nrig, &w->nm));
-  PetscCheck(w->nm + w->nrig + w->nb <= w->N, comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " + %" PetscInt_FMT " rigid + %" PetscInt_FMT " boundary DOF exceed the %" PetscInt_FMT " free DOF", w->nm, w->nrig, w->nb, w->N);
+  if (!(w->nm + w->nrig + w->nb <= w->N)) {
+    char src[128];
+    PetscCall(CmsReductionModesSource(red, src, sizeof(src)));
+    SETERRQ(comm, PETSC_ERR_USER_INPUT, "%s: %" PetscInt_FMT " elastic + %" PetscInt_FMT " rigid modes + %" PetscInt_FMT " boundary DOF exceed the %" PetscInt_FMT " free DOF", src, w->nm, w->nrig, w->nb, w->N);
+  }
   PetscCall(FreeInterfaceModes(red, w));
   PetscCall(CmsLogStagePop());
 

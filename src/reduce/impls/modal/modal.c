@@ -66,7 +66,11 @@ static PetscErrorCode CmsReductionComputeBasis_Modal(CmsReduction red)
   PetscCall(MatGetSize(red->K, &N, NULL));
   PetscCall(CmsReductionModesBelowFmax(red, red->K, red->M, 0, &nm));
   PetscCheck(nm > 0, comm, PETSC_ERR_USER_INPUT, "-cms_method modal needs -cms_nmodes > 0");
-  PetscCheck(nm < N, comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " must be less than the %" PetscInt_FMT " free DOF", nm, N);
+  if (!(nm < N)) {
+    char src[128];
+    PetscCall(CmsReductionModesSource(red, src, sizeof(src)));
+    SETERRQ(comm, PETSC_ERR_USER_INPUT, "%s: %" PetscInt_FMT " modes must be fewer than the %" PetscInt_FMT " free DOF", src, nm, N);
+  }
   PetscCall(CmsReductionAutoShift(red, ctx->shift_rel, &red->shift));
   PetscCall(CmsReductionFactorAt(red, red->shift, &A));
 
