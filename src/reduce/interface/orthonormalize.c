@@ -18,6 +18,30 @@ static PetscErrorCode AllocFinal(CmsReduction red, PetscInt nf)
   PetscFunctionReturn(0);
 }
 
+/* Round-off floor of the reduced eigenproblem, in units of machine epsilon times its largest
+   eigenvalue: the computed eigenvalues of exact zero modes (rigid-body motions) spread over
+   about u lambda_max (Khat = T^T K T carries the rounding of the stiffest terms of K), measured 1
+   to 3 u lambda_max; an eigenvalue below the floor cannot be told from zero in double precision. */
+#define CMS_ZERO_FLOOR 1e2
+
+/* The largest eigenvalue a mode classified rigid may have (docs/user/output.md#modeskind):
+     max(r^2 lambda_ref, CMS_ZERO_FLOOR u lambda_max, 1e-6 |sigma|),
+   r = -cms_rigid_tol, lambda_ref the highest retained normal-mode eigenvalue (the fixed-interface
+   modes of cb, the free ones of cc; modal and a basis without normal modes: lambda_max).
+   lambda_max itself is no reference for a CMS basis: its boundary eigenvectors carry the stiffest
+   frequencies of the part (the steel of a steel-aluminium part, the thickness of a thin plate),
+   and r^2 lambda_max can exceed the first elastic eigenvalue of a soft or slender part. */
+static PetscReal RigidThreshold(CmsReduction red, PetscReal lmax)
+{
+  PetscReal lref = 0;
+
+  if (red->nb > 0)
+    for (PetscInt j = 0; j < red->nr; j++)
+      if (red->raw_kind[j] == CMS_RAW_NORMAL) lref = PetscMax(lref, red->raw_lambda[j]);
+  if (!(lref > 0)) lref = lmax;
+  return PetscMax(PetscMax(red->rigid_tol * red->rigid_tol * lref, CMS_ZERO_FLOOR * PETSC_MACHINE_EPSILON * lmax), 1e-6 * PetscAbsReal(red->shift));
+}
+
 /* The one rule for the frequency of a final mode (docs/user/output.md): a mode classified rigid
    has frequency exactly 0, whatever round-off its computed eigenvalue carries (it stays in
    red->lambda, /modes/eigenvalue); every other mode f = sqrt(max(lambda, 0)) / (2 pi). Every
@@ -47,6 +71,20 @@ static void SetOrigins(CmsReduction red)
         red->origin[k] = order[b];
       }
   }
+}
+
+/* More zero-frequency modes than -cms_max_rigid: a mechanism, unless the threshold is the
+   round-off floor, in which case the lowest elastic modes may be below what double precision
+   resolves for this reduced model (its largest eigenvalue lambda_max sets the floor). */
+static PetscErrorCode MechanismError(CmsReduction red, PetscReal rtol2, PetscReal lmax)
+{
+  MPI_Comm  comm  = PetscObjectComm((PetscObject)red);
+  PetscReal floor = CMS_ZERO_FLOOR * PETSC_MACHINE_EPSILON * lmax;
+
+  PetscFunctionBeginUser;
+  if (rtol2 <= floor)
+    SETERRQ(comm, PETSC_ERR_USER_INPUT, "the model has %" PetscInt_FMT " zero-frequency modes, more than %" PetscInt_FMT ", all with eigenvalues below the round-off floor %g (rad/s)^2 (%g Hz) of the reduced model, whose largest eigenvalue is %g: a mechanism (parts joined by a node or an edge, or loose elements), or a part so thin or slender, or of so high a stiffness contrast, that double precision cannot tell its lowest elastic modes from rigid motion%s; fix the mesh, or declare the count with -cms_max_rigid (docs/user/limitations.md)", red->nrigid, red->max_rigid, (double)floor, (double)(PetscSqrtReal(floor) / (2 * PETSC_PI)), (double)lmax, red->nb > 0 ? " (with boundary DOF the constraint or attachment modes carry the stiffest frequencies of the part: fewer interface DOF, or a modal reduction, lower lambda_max)" : "");
+  SETERRQ(comm, PETSC_ERR_USER_INPUT, "the model has %" PetscInt_FMT " zero-frequency modes, more than %" PetscInt_FMT ": a mechanism (parts joined by a node or an edge, or loose elements); fix the mesh or declare the count with -cms_max_rigid", red->nrigid, red->max_rigid);
 }
 
 /* The zero-frequency eigenspace has no preferred basis: the small dense eigensolver returns any
@@ -274,9 +312,10 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
   /* classification: rigid if f <= rigid_tol f_max, i.e. lambda <= rigid_tol^2 lambda_max */
   PetscCall(AllocFinal(red, nf));
   for (PetscInt j = 0; j < nf; j++) lmax = PetscMax(lmax, lam[j]);
-  /* zero within the relative tolerance, or within the absolute error of a shifted eigensolve
-     (1e-6 |sigma|, i.e. about 1e-14 of the mesh's largest eigenvalue: indistinguishable from 0) */
-  rtol2       = PetscMax(red->rigid_tol * red->rigid_tol * lmax, 1e-6 * PetscAbsReal(red->shift));
+  /* zero within the relative tolerance, the round-off floor of the reduced problem, or the
+     absolute error of a shifted eigensolve (1e-6 |sigma|, about 1e-14 of the mesh's largest
+     eigenvalue): indistinguishable from 0 */
+  rtol2       = RigidThreshold(red, lmax);
   red->nrigid = 0;
   /* CMS bases (with constraint/attachment modes): a mode above the cutoff, the highest retained
      normal-mode eigenvalue, is a boundary eigenvector; below it, an approximation of a normal
@@ -294,7 +333,7 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
     red->enabled[j]   = red->kind[j] != CMS_MODE_RIGID;
     if (red->kind[j] == CMS_MODE_RIGID) red->nrigid++;
   }
-  PetscCheck(red->nrigid <= red->max_rigid, PetscObjectComm((PetscObject)red), PETSC_ERR_USER_INPUT, "the model has %" PetscInt_FMT " zero-frequency modes, more than %" PetscInt_FMT ": a mechanism (parts joined by a node or an edge, or loose elements); fix the mesh or declare the count with -cms_max_rigid", red->nrigid, red->max_rigid);
+  if (red->nrigid > red->max_rigid) PetscCall(MechanismError(red, rtol2, lmax));
   red->nrigid_span = red->nrigid;
   SetFrequencies(red);
   PetscCall(CanonicalRigidBasis(red));
@@ -336,7 +375,7 @@ static PetscErrorCode RawRigidSpan(CmsReduction red, PetscInt *count)
     PetscCall(CmsDenseSymEig(nf, Kw, lam));
   }
   for (PetscInt j = 0; j < nf; j++) lmax = PetscMax(lmax, lam[j]);
-  rtol2 = PetscMax(red->rigid_tol * red->rigid_tol * lmax, 1e-6 * PetscAbsReal(red->shift));
+  rtol2 = RigidThreshold(red, lmax);
   for (PetscInt j = 0; j < nf; j++) *count += lam[j] <= rtol2;
   PetscCall(PetscFree(Kw));
   PetscCall(PetscFree6(d, Ms, s, W, KW, lam));
