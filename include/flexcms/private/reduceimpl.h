@@ -97,6 +97,8 @@ PetscErrorCode CmsReductionCheckModeLists(CmsReduction red);
 PetscErrorCode CmsReductionFactor(CmsReduction red, Mat A, const char what[]);
 /* sigma = -shift_rel * mean(diag K / diag M), the automatic shift of the shifted problems. */
 PetscErrorCode CmsReductionAutoShift(CmsReduction red, PetscReal shift_rel, PetscReal *sigma);
+/* max_j K_jj / M_jj (equations with mass): a lower bound of the largest eigenvalue of (K, M). */
+PetscErrorCode CmsReductionDiagonalRatioMax(CmsReduction red, PetscReal *dmax);
 /* A = K - sigma M (new) and its factorization. */
 PetscErrorCode CmsReductionFactorAt(CmsReduction red, PetscReal sigma, Mat *A);
 /* -cms_fmax: the number of normal modes of (A, B) below (2 pi fmax)^2 by the Sturm count, less

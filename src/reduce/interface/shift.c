@@ -39,6 +39,33 @@ PetscErrorCode CmsReductionAutoShift(CmsReduction red, PetscReal shift_rel, Pets
   PetscFunctionReturn(0);
 }
 
+/* max_j K_jj / M_jj over the equations with mass: a lower bound of the largest eigenvalue of
+   (K, M), the scale of the rounding error of K in eigenvalue terms. */
+PetscErrorCode CmsReductionDiagonalRatioMax(CmsReduction red, PetscReal *dmax)
+{
+  Vec                dk, dm;
+  const PetscScalar *k, *m;
+  PetscInt           n;
+
+  PetscFunctionBeginUser;
+  *dmax = 0;
+  PetscCall(MatCreateVecs(red->K, &dk, NULL));
+  PetscCall(VecDuplicate(dk, &dm));
+  PetscCall(MatGetDiagonal(red->K, dk));
+  PetscCall(MatGetDiagonal(red->M, dm));
+  PetscCall(VecGetLocalSize(dk, &n));
+  PetscCall(VecGetArrayRead(dk, &k));
+  PetscCall(VecGetArrayRead(dm, &m));
+  for (PetscInt i = 0; i < n; i++)
+    if (PetscRealPart(m[i]) > 0) *dmax = PetscMax(*dmax, PetscRealPart(k[i]) / PetscRealPart(m[i]));
+  PetscCall(VecRestoreArrayRead(dk, &k));
+  PetscCall(VecRestoreArrayRead(dm, &m));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, dmax, 1, MPIU_REAL, MPIU_MAX, PetscObjectComm((PetscObject)red)));
+  PetscCall(VecDestroy(&dk));
+  PetscCall(VecDestroy(&dm));
+  PetscFunctionReturn(0);
+}
+
 /* The one factorization of A (stage "factor") and its times recorded. */
 PetscErrorCode CmsReductionFactor(CmsReduction red, Mat A, const char what[])
 {
