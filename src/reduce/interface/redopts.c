@@ -80,7 +80,7 @@ PetscErrorCode CmsReductionSetFromOptions(CmsReduction red)
   PetscCall(PetscOptionsInt("-nmodes", "Number of normal modes (fixed-boundary for cb; elastic free-interface for cc; of the model, rigid ones included, for modal)", "CmsReductionSetNumberModes", red->nmodes, &red->nmodes, NULL));
   PetscCall(PetscOptionsInt("-block_size", "Right-hand sides per block in the static (constraint- and attachment-mode) solves", NULL, red->block_size, &red->block_size, NULL));
   PetscCall(PetscOptionsBool("-orthonormalize", "Orthonormalize the raw CMS basis (dense eigensolve of the reduced model)", "CmsReductionSetOrthonormalize", red->orthonormalize, &red->orthonormalize, NULL));
-  PetscCall(PetscOptionsReal("-rigid_tol", "A mode is rigid if its frequency is at most this times the highest frequency of the reduced model", NULL, red->rigid_tol, &red->rigid_tol, NULL));
+  PetscCall(PetscOptionsReal("-rigid_tol", "A mode is rigid if its frequency is at most this times the highest frequency of the retained normal modes (or below the round-off floor 100 u lambda_max of the reduced model)", NULL, red->rigid_tol, &red->rigid_tol, NULL));
   PetscCall(PetscOptionsInt("-max_rigid", "Most zero-frequency modes accepted; more is a mechanism and an error", "CmsReductionSetMaxRigid", red->max_rigid, &red->max_rigid, NULL));
   PetscCall(PetscOptionsReal("-dependent_tol", "Reduced-mass directions below this (relative, after diagonal scaling) are dependent and removed", NULL, red->dependent_tol, &red->dependent_tol, NULL));
   PetscCall(PetscOptionsReal("-ortho_cond", "Orthonormalize in two passes on the full vectors (exact to round-off, O(n nr^2)) when the scaled reduced mass is worse conditioned than this", NULL, red->ortho_cond, &red->ortho_cond, NULL));

@@ -46,11 +46,11 @@ PetscErrorCode CmsReductionCheckResiduals(CmsReduction red, const char hint[])
        lambda_max >= max_j K_jj / M_jj (the Rayleigh quotient of a unit vector) */
     PetscCall(CmsReductionDiagonalRatioMax(red, &dmax));
     floor = CMS_RESOLVED_FLOOR * PETSC_MACHINE_EPSILON * dmax;
-    if (rmax >= 1 && PetscAbsReal(red->raw_lambda[worst]) <= floor)
+    if (PetscAbsReal(red->raw_lambda[worst]) <= floor)
       PetscCall(PetscSNPrintf(why, sizeof(why), "; the factored matrix is numerically singular: the mode's eigenvalue %g (rad/s)^2 lies below %g, %d times the rounding error u lambda_max of K (lambda_max >= max K_jj/M_jj = %g), which double precision cannot resolve: a part so thin or slender, or of so high a stiffness contrast, that its lowest modes are lost to rounding, or a mechanism (docs/user/limitations.md)", (double)red->raw_lambda[worst], (double)floor, (int)CMS_RESOLVED_FLOOR, (double)dmax));
     else if (rmax >= 1) PetscCall(PetscStrncpy(why, "; a residual above 1 means the factored matrix is singular: a mechanism (parts joined at a point or a line), or a part not held by its supports and interfaces", sizeof(why)));
     PetscCall(PetscFPrintf(comm, PETSC_STDERR, "flexcms: %s: %" PetscInt_FMT " normal mode(s) fail the residual tolerance %g (worst: raw mode %" PetscInt_FMT ", residual %g)%s\n", red->allow_unconverged ? "WARNING" : "error", nbad, (double)red->resid_tol, worst + 1, (double)rmax, why));
-    PetscCheck(red->allow_unconverged, comm, PETSC_ERR_NOT_CONVERGED, "%" PetscInt_FMT " normal mode(s) not converged to -cms_residual_tol %g (%s)", nbad, (double)red->resid_tol, rmax >= 1 ? "singular model: see above" : hint);
+    PetscCheck(red->allow_unconverged, comm, PETSC_ERR_NOT_CONVERGED, "%" PetscInt_FMT " normal mode(s) not converged to -cms_residual_tol %g (%s)", nbad, (double)red->resid_tol, rmax >= 1 || PetscAbsReal(red->raw_lambda[worst]) <= floor ? "singular model: see above" : hint);
   }
   PetscFunctionReturn(0);
 }
