@@ -10,7 +10,7 @@ static PetscErrorCode CheckOptions(CmsReduction red)
   {
     const PetscReal v[]  = {red->rigid_tol, red->dependent_tol, red->resid_tol, red->fmax, red->fmin, red->ortho_cond};
     const char     *n[] = {"-cms_rigid_tol", "-cms_dependent_tol", "-cms_residual_tol", "-cms_fmax", "-cms_fmin", "-cms_ortho_cond"};
-    for (size_t k = 0; k < PETSC_STATIC_ARRAY_LENGTH(v); k++) PetscCheck(!PetscIsInfOrNanReal(v[k]), comm, PETSC_ERR_USER_INPUT, "%s %g: not a finite number", n[k], (double)v[k]);
+    for (size_t k = 0; k < PETSC_STATIC_ARRAY_LENGTH(v); k++) PetscCheck(!PetscIsInfOrNanReal(v[k]), comm, PETSC_ERR_USER_INPUT, "%s %s: not a finite number", n[k], PetscIsNanReal(v[k]) ? "nan" : (v[k] > 0 ? "inf" : "-inf"));
   }
   PetscCheck(red->nmodes >= 0, comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " must be non-negative", red->nmodes);
   PetscCheck(red->block_size > 0, comm, PETSC_ERR_USER_INPUT, "-cms_block_size %" PetscInt_FMT " must be positive", red->block_size);
