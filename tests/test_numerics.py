@@ -10,6 +10,8 @@
    - a steel-aluminium part (mixed_small) with E_steel/E_alu = 1e9 and 1e12 fixed on its base:
      6 rigid modes (not a "mechanism"), the Craig-Bampton frequencies upper bounds of the free
      ones (Rayleigh-Ritz on a subspace), the soft limit f ~ sqrt(E_alu) between the two ratios;
+     at 1e13, below the round-off floor, a clean exit 2 that names the rounding level, while a
+     true mechanism (mechanism.msh) keeps the plain mechanism message;
    - a thin plate t/L = 1e-3 attached on one edge: 6 rigid modes and upper bounds of the free
      frequencies with -cms_dependent_tol 1e-14; with the default the error names that option;
    - a needle a/L = 1e-4 and a plate t/L = 1e-5, each clamped at one end: the first eigenvalue
@@ -137,6 +139,18 @@ def test_contrast_cb(c, np_):
                   "upper bounds, up to the round-off floor u lambda_max / lambda_1 (4e-6 at 1e9, 4e-3 at 1e12)")
         c.less(f"{tag}: f_cb / f_modal - 1 of the first elastic mode", float(fc[0] / fm[0] - 1), 1e-2, "8 fixed-base modes")
         first[ratio] = fc[0]
+    # beyond the floor: E ratio 1e13 puts the first elastic eigenvalue (1.2e-5) below 100 u lambda_max
+    # = 4.8e-5 of the reduced model: a clean error that says so; modal still finds 6 rigid modes
+    mat = base + ["-material_alu_E", repr(E / 1e13)]
+    cb = fr.run(mat + ["-cms_method", "cb", "-interface", "base", "-cms_nmodes", 8], ranks=np_, expect_rc=None, quiet=True)
+    c.true("ratio 1e13: cb exit 2, the message names the rounding level, no result",
+           cb.rc == 2 and "rounding level" in error_line(cb) and "/modes/frequency" not in cb, error_line(cb)[:200])
+    modal = fr.run(mat + ["-cms_method", "modal", "-cms_nmodes", 10], ranks=np_, expect_rc=None, quiet=True)
+    c.equal("ratio 1e13: modal rigid modes", modal.attrs["/modes"]["rigid_modes"] if modal.rc == 0 else f"exit {modal.rc}", 6)
+    # a true mechanism (two cubes joined by one node): the threshold is far above the rounding level
+    mech = fr.run(["-mesh", fr.mesh("mechanism"), *fr.material(E, NU, RHO), "-cms_method", "modal"], ranks=np_, expect_rc=None, quiet=True)
+    c.true("mechanism.msh modal: exit 2, a mechanism, not the rounding-level message",
+           mech.rc == 2 and "mechanism" in error_line(mech) and "rounding level" not in error_line(mech), error_line(mech)[:200])
     if len(first) == 2:
         # soft limit: the steel block moves rigidly, the low modes scale with sqrt(E_alu)
         rel = abs(first[1e12] * math.sqrt(1e3) / first[1e9] - 1)

@@ -73,17 +73,22 @@ static void SetOrigins(CmsReduction red)
   }
 }
 
-/* More zero-frequency modes than -cms_max_rigid: a mechanism, unless the threshold is the
-   round-off floor, in which case the lowest elastic modes may be below what double precision
-   resolves for this reduced model (its largest eigenvalue lambda_max sets the floor). */
+/* More zero-frequency modes than -cms_max_rigid: a mechanism, unless the threshold is at the
+   rounding level, in which case the lowest elastic modes may be below what double precision
+   resolves: the round-off floor of the reduced model (its largest eigenvalue lambda_max) or that
+   of K itself (100 u max_j K_jj/M_jj, which the shift term 1e-6 |sigma| of a shifted problem
+   stays below). */
 static PetscErrorCode MechanismError(CmsReduction red, PetscReal rtol2, PetscReal lmax)
 {
-  MPI_Comm  comm  = PetscObjectComm((PetscObject)red);
-  PetscReal floor = CMS_ZERO_FLOOR * PETSC_MACHINE_EPSILON * lmax;
+  MPI_Comm  comm = PetscObjectComm((PetscObject)red);
+  PetscReal dmax, scale, floor;
 
   PetscFunctionBeginUser;
+  PetscCall(CmsReductionDiagonalRatioMax(red, &dmax));
+  scale = PetscMax(lmax, dmax);
+  floor = CMS_ZERO_FLOOR * PETSC_MACHINE_EPSILON * scale;
   if (rtol2 <= floor)
-    SETERRQ(comm, PETSC_ERR_USER_INPUT, "the model has %" PetscInt_FMT " zero-frequency modes, more than %" PetscInt_FMT ", all with eigenvalues below the round-off floor %g (rad/s)^2 (%g Hz) of the reduced model, whose largest eigenvalue is %g: a mechanism (parts joined by a node or an edge, or loose elements), or a part so thin or slender, or of so high a stiffness contrast, that double precision cannot tell its lowest elastic modes from rigid motion%s; fix the mesh, or declare the count with -cms_max_rigid (docs/user/limitations.md)", red->nrigid, red->max_rigid, (double)floor, (double)(PetscSqrtReal(floor) / (2 * PETSC_PI)), (double)lmax, red->nb > 0 ? " (with boundary DOF the constraint or attachment modes carry the stiffest frequencies of the part: fewer interface DOF, or a modal reduction, lower lambda_max)" : "");
+    SETERRQ(comm, PETSC_ERR_USER_INPUT, "the model has %" PetscInt_FMT " zero-frequency modes, more than %" PetscInt_FMT ", all with eigenvalues below %g (rad/s)^2 (%g Hz), at the rounding level 100 u lambda_max of the model (lambda_max >= %g): a mechanism (parts joined by a node or an edge, or loose elements), or a part so thin or slender, or of so high a stiffness contrast, that double precision cannot tell its lowest elastic modes from rigid motion%s; fix the mesh, or declare the count with -cms_max_rigid (docs/user/limitations.md)", red->nrigid, red->max_rigid, (double)rtol2, (double)(PetscSqrtReal(rtol2) / (2 * PETSC_PI)), (double)scale, lmax >= dmax && red->nb > 0 ? " (the constraint or attachment modes carry the stiffest frequencies of the part: fewer interface DOF, or a modal reduction, lower lambda_max)" : "");
   SETERRQ(comm, PETSC_ERR_USER_INPUT, "the model has %" PetscInt_FMT " zero-frequency modes, more than %" PetscInt_FMT ": a mechanism (parts joined by a node or an edge, or loose elements); fix the mesh or declare the count with -cms_max_rigid", red->nrigid, red->max_rigid);
 }
 
