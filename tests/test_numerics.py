@@ -13,7 +13,8 @@
      at 1e13, below the round-off floor, a clean exit 2 that names the rounding level, while a
      true mechanism (mechanism.msh) keeps the plain mechanism message;
    - a thin plate t/L = 1e-3 attached on one edge: 6 rigid modes and upper bounds of the free
-     frequencies with -cms_dependent_tol 1e-14; with the default the error names that option;
+     frequencies (the default -cms_dependent_tol repeated with 1e-14, with a note); the same
+     tolerance 1e-10 given explicitly: exit 2 naming the option;
    - a needle a/L = 1e-4 and a plate t/L = 1e-5, each clamped at one end: the first eigenvalue
      of the interior problem (Euler-Bernoulli, Kirchhoff) lies far below the rounding level
      100 u max(K_jj/M_jj) of the model's own matrices, so no double-precision solver resolves it;
@@ -162,11 +163,12 @@ def test_thin_plate_cb(c, np_):
     args = ["-mesh", fr.mesh("plate_thin_hex20"), *fr.material(E, NU, RHO)]
     modal = fr.run(args + ["-cms_method", "modal", "-cms_nmodes", 12], ranks=np_, quiet=True)
     cb_opts = ["-cms_method", "cb", "-interface", "x0", "-cms_nmodes", 4]
-    dflt = fr.run(args + cb_opts, ranks=np_, expect_rc=None, quiet=True)
-    c.true("default -cms_dependent_tol: exit 2 naming -cms_dependent_tol, no result",
-           dflt.rc == 2 and "-cms_dependent_tol" in error_line(dflt) and "/modes/frequency" not in dflt, error_line(dflt)[:200])
-    cb = fr.run(args + cb_opts + ["-cms_dependent_tol", "1e-14"], ranks=np_, expect_rc=None, quiet=True)
-    c.equal("-cms_dependent_tol 1e-14: exit code", cb.rc, 0, error_line(cb))
+    given = fr.run(args + cb_opts + ["-cms_dependent_tol", "1e-10"], ranks=np_, expect_rc=None, quiet=True)
+    c.true("-cms_dependent_tol 1e-10 given: exit 2 naming -cms_dependent_tol, no result",
+           given.rc == 2 and "-cms_dependent_tol" in error_line(given) and "/modes/frequency" not in given, error_line(given)[:200])
+    cb = fr.run(args + cb_opts, ranks=np_, expect_rc=None, quiet=True)
+    c.equal("default -cms_dependent_tol: exit code", cb.rc, 0, error_line(cb))
+    c.true("default: the note of the repeated orthonormalization", "orthonormalized again with -cms_dependent_tol 1e-14" in cb.stderr)
     if cb.rc == 0:
         c.equal("rigid modes", cb.attrs["/modes"]["rigid_modes"], 6, "a free plate")
         c.equal("modal: rigid modes", modal.attrs["/modes"]["rigid_modes"], 6)

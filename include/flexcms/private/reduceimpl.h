@@ -30,6 +30,7 @@ struct _p_CmsReduction {
   PetscBool orthonormalize;
   PetscReal rigid_tol;     /* rigid if f_i <= rigid_tol * f_max of the reduced model */
   PetscReal dependent_tol; /* drop reduced-mass directions with s_i <= tol * s_max */
+  PetscBool dependent_tol_set; /* -cms_dependent_tol given (no automatic retry with a lower one) */
   PetscReal ortho_cond;    /* above this condition number of the scaled Mhat, orthonormalize at the full level */
   PetscInt  max_rigid;     /* more zero modes than this is a mechanism (error) */
   PetscBool check;         /* a posteriori full-model residuals of the final modes */

@@ -152,9 +152,8 @@ static PetscErrorCode CanonicalRigidBasis(CmsReduction red)
    eigenvalue 1. n_T = #{eig(P_T) >= 1 - 1e-6} motions are spanned by T; the deficit
    sum of (1 - eig) over the n_T largest eigenvalues of P_Phi is what the removal took away. A
    deficit above 1e-6, or fewer modes classified rigid than n_T, is an error naming the numbers. */
-static PetscErrorCode CheckRigidKept(CmsReduction red)
+static PetscErrorCode CheckRigidKept(CmsReduction red, char fail[], size_t len)
 {
-  MPI_Comm   comm = PetscObjectComm((PetscObject)red);
   Mat        Phir = NULL, MP;
   PetscInt   nr = red->nr, nf = red->nf, nrig = 0, nT = 0, k = 0;
   PetscReal *G, *H, *QG, *PT, *PP, *lt, *lp, *d, *Ms, *s, smax = 0, deficit = 0;
@@ -197,11 +196,11 @@ static PetscErrorCode CheckRigidKept(CmsReduction red)
   PetscCall(PetscFree3(d, Ms, s));
   PetscCall(PetscFree6(G, H, QG, PT, PP, lt));
   PetscCall(PetscInfo(NULL, "orthonormalization: the raw basis spans %" PetscInt_FMT " of the part's %" PetscInt_FMT " rigid-body modes; after the removal their M-projection deficit is %g, %" PetscInt_FMT " modes classified rigid\n", nT, nrig, (double)deficit, red->nrigid));
-  PetscCheck(deficit <= 1e-6 && red->nrigid >= nT, comm, PETSC_ERR_USER_INPUT, "orthonormalization: removing %" PetscInt_FMT " direction(s) of the raw basis as dependent (reduced mass singular to -cms_dependent_tol %g) took rigid-body motion away: the raw basis spans %" PetscInt_FMT " rigid-body motion(s), the final basis reproduces them to an M-norm deficit of %.3g (sum over the motions of 1 - |projection|^2) and has %" PetscInt_FMT " rigid mode(s) instead of %" PetscInt_FMT "; the removed directions were not dependent: lower -cms_dependent_tol (default 1e-10)", red->ndependent, (double)red->dependent_tol, nT, (double)deficit, red->nrigid, nT);
+  if (!(deficit <= 1e-6 && red->nrigid >= nT)) PetscCall(PetscSNPrintf(fail, len, "orthonormalization: removing %" PetscInt_FMT " direction(s) of the raw basis as dependent (reduced mass singular to -cms_dependent_tol %g) took rigid-body motion away: the raw basis spans %" PetscInt_FMT " rigid-body motion(s), the final basis reproduces them to an M-norm deficit of %.3g (sum over the motions of 1 - |projection|^2) and has %" PetscInt_FMT " rigid mode(s) instead of %" PetscInt_FMT "; the removed directions were not dependent: lower -cms_dependent_tol (default 1e-10)", red->ndependent, (double)red->dependent_tol, nT, (double)deficit, red->nrigid, nT));
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
+static PetscErrorCode OrthonormalizeOnce(CmsReduction red, char fail[], size_t len)
 {
   PetscInt           nr = red->nr, nf = 0, m, ldt;
   PetscReal         *d, *Ms, *s, *W, *KW, *Kw, *lam, smax = 0, lmax = 0, lcut = 0, rtol2, *flip, cond;
@@ -345,7 +344,31 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
   SetOrigins(red);
   PetscCall(PetscFree(Kw));
   PetscCall(PetscFree6(d, Ms, s, W, KW, lam));
-  PetscCall(CheckRigidKept(red)); /* after the frees: its error must not leak them */
+  PetscCall(CheckRigidKept(red, fail, len)); /* after the frees */
+  PetscFunctionReturn(0);
+}
+
+/* The orthonormalization with the rigid-body motions kept. Directions light in the mass norm but
+   not dependent (the constraint modes of a thin plate attached on an edge: the scaled reduced
+   mass singular to about (t/L)^4) are removed by the default -cms_dependent_tol and take rigid
+   motion away; unless the user chose the tolerance, the orthonormalization is repeated once with
+   CMS_DEPENDENT_RETRY, near the round-off of the scaled reduced mass (the two-pass path restores
+   M-orthonormality on the full vectors), and the run says so. */
+#define CMS_DEPENDENT_RETRY 1e-14
+
+PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
+{
+  char fail[1024] = "";
+
+  PetscFunctionBeginUser;
+  PetscCall(OrthonormalizeOnce(red, fail, sizeof(fail)));
+  if (fail[0] && !red->dependent_tol_set && red->dependent_tol > CMS_DEPENDENT_RETRY) {
+    PetscCall(PetscFPrintf(PetscObjectComm((PetscObject)red), PETSC_STDERR, "flexcms: note: removing %" PetscInt_FMT " raw direction(s) light in the reduced mass took rigid-body motion away (they are not dependent): orthonormalized again with -cms_dependent_tol %g\n", red->ndependent, (double)CMS_DEPENDENT_RETRY));
+    red->dependent_tol = CMS_DEPENDENT_RETRY;
+    fail[0]            = 0;
+    PetscCall(OrthonormalizeOnce(red, fail, sizeof(fail)));
+  }
+  PetscCheck(!fail[0], PetscObjectComm((PetscObject)red), PETSC_ERR_USER_INPUT, "%s", fail);
   PetscFunctionReturn(0);
 }
 

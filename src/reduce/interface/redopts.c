@@ -82,7 +82,7 @@ PetscErrorCode CmsReductionSetFromOptions(CmsReduction red)
   PetscCall(PetscOptionsBool("-orthonormalize", "Orthonormalize the raw CMS basis (dense eigensolve of the reduced model)", "CmsReductionSetOrthonormalize", red->orthonormalize, &red->orthonormalize, NULL));
   PetscCall(PetscOptionsReal("-rigid_tol", "A mode is rigid if its frequency is at most this times the highest frequency of the retained normal modes (or below the round-off floor 100 u lambda_max of the reduced model)", NULL, red->rigid_tol, &red->rigid_tol, NULL));
   PetscCall(PetscOptionsInt("-max_rigid", "Most zero-frequency modes accepted; more is a mechanism and an error", "CmsReductionSetMaxRigid", red->max_rigid, &red->max_rigid, NULL));
-  PetscCall(PetscOptionsReal("-dependent_tol", "Reduced-mass directions below this (relative, after diagonal scaling) are dependent and removed", NULL, red->dependent_tol, &red->dependent_tol, NULL));
+  PetscCall(PetscOptionsReal("-dependent_tol", "Reduced-mass directions below this (relative, after diagonal scaling) are dependent and removed", NULL, red->dependent_tol, &red->dependent_tol, &red->dependent_tol_set));
   PetscCall(PetscOptionsReal("-ortho_cond", "Orthonormalize in two passes on the full vectors (exact to round-off, O(n nr^2)) when the scaled reduced mass is worse conditioned than this", NULL, red->ortho_cond, &red->ortho_cond, NULL));
   PetscCall(PetscOptionsReal("-fmax", "Compute every normal mode below this frequency (Hz), counted by a Sturm sequence (one extra factorization); overrides -cms_nmodes", NULL, red->fmax, &red->fmax, NULL));
   PetscCall(PetscOptionsReal("-residual_tol", "A normal mode whose relative eigensolver residual exceeds this fails the run (exit 3)", NULL, red->resid_tol, &red->resid_tol, NULL));
