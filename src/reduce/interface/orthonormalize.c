@@ -20,7 +20,7 @@ static PetscErrorCode AllocFinal(CmsReduction red, PetscInt nf)
 
 /* Round-off floor of the reduced eigenproblem, in units of machine epsilon times its largest
    eigenvalue: the computed eigenvalues of exact zero modes (rigid-body motions) spread over
-   about u lambda_max (Khat = T^T K T carries the rounding of the stiffest terms of K), measured 1
+   about u lambda_max (Khat = T^T K T carries the rounding of the stiffest terms of K), measured 0.1
    to 3 u lambda_max; an eigenvalue below the floor cannot be told from zero in double precision. */
 #define CMS_ZERO_FLOOR 1e2
 
@@ -313,7 +313,7 @@ static PetscErrorCode OrthonormalizeOnce(CmsReduction red, char fail[], size_t l
     for (PetscInt i = 0; i < nr; i++) red->Q[i + j * nr] *= flip[j];
   PetscCall(PetscFree(flip));
 
-  /* classification: rigid if f <= rigid_tol f_max, i.e. lambda <= rigid_tol^2 lambda_max */
+  /* classification: rigid up to RigidThreshold, elastic up to the cutoff, boundary above */
   PetscCall(AllocFinal(red, nf));
   for (PetscInt j = 0; j < nf; j++) lmax = PetscMax(lmax, lam[j]);
   /* zero within the relative tolerance, the round-off floor of the reduced problem, or the
