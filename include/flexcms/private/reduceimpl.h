@@ -30,6 +30,7 @@ struct _p_CmsReduction {
   PetscBool orthonormalize;
   PetscReal rigid_tol;     /* rigid if f_i <= rigid_tol * f_max of the reduced model */
   PetscReal dependent_tol; /* drop reduced-mass directions with s_i <= tol * s_max */
+  PetscBool dependent_tol_set; /* -cms_dependent_tol given (no automatic retry with a lower one) */
   PetscReal ortho_cond;    /* above this condition number of the scaled Mhat, orthonormalize at the full level */
   PetscInt  max_rigid;     /* more zero modes than this is a mechanism (error) */
   PetscBool check;         /* a posteriori full-model residuals of the final modes */
@@ -97,11 +98,15 @@ PetscErrorCode CmsReductionCheckModeLists(CmsReduction red);
 PetscErrorCode CmsReductionFactor(CmsReduction red, Mat A, const char what[]);
 /* sigma = -shift_rel * mean(diag K / diag M), the automatic shift of the shifted problems. */
 PetscErrorCode CmsReductionAutoShift(CmsReduction red, PetscReal shift_rel, PetscReal *sigma);
+/* max_j K_jj / M_jj (equations with mass): a lower bound of the largest eigenvalue of (K, M). */
+PetscErrorCode CmsReductionDiagonalRatioMax(CmsReduction red, PetscReal *dmax);
 /* A = K - sigma M (new) and its factorization. */
 PetscErrorCode CmsReductionFactorAt(CmsReduction red, PetscReal sigma, Mat *A);
 /* -cms_fmax: the number of normal modes of (A, B) below (2 pi fmax)^2 by the Sturm count, less
    nexclude; *nmodes unchanged when -cms_fmax is not given. */
 PetscErrorCode CmsReductionModesBelowFmax(CmsReduction red, Mat A, Mat B, PetscInt nexclude, PetscInt *nmodes);
+/* The option that set the number of normal modes, for an error message: -cms_nmodes or -cms_fmax. */
+PetscErrorCode CmsReductionModesSource(CmsReduction red, char buf[], size_t len);
 PetscErrorCode CmsReductionCheckFmax(CmsReduction red, const CmsEigenResult *eig);
 /* The rigid-body modes among the geometric motions red->R (M-orthonormal, checked against K:
    ||K phi|| <= check_tol ||K||_inf ||phi||). */

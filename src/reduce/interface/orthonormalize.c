@@ -18,6 +18,30 @@ static PetscErrorCode AllocFinal(CmsReduction red, PetscInt nf)
   PetscFunctionReturn(0);
 }
 
+/* Round-off floor of the reduced eigenproblem, in units of machine epsilon times its largest
+   eigenvalue: the computed eigenvalues of exact zero modes (rigid-body motions) spread over
+   about u lambda_max (Khat = T^T K T carries the rounding of the stiffest terms of K), measured 0.1
+   to 3 u lambda_max; an eigenvalue below the floor cannot be told from zero in double precision. */
+#define CMS_ZERO_FLOOR 1e2
+
+/* The largest eigenvalue a mode classified rigid may have (docs/user/output.md#modeskind):
+     max(r^2 lambda_ref, CMS_ZERO_FLOOR u lambda_max, 1e-6 |sigma|),
+   r = -cms_rigid_tol, lambda_ref the highest retained normal-mode eigenvalue (the fixed-interface
+   modes of cb, the free ones of cc; modal and a basis without normal modes: lambda_max).
+   lambda_max itself is no reference for a CMS basis: its boundary eigenvectors carry the stiffest
+   frequencies of the part (the steel of a steel-aluminium part, the thickness of a thin plate),
+   and r^2 lambda_max can exceed the first elastic eigenvalue of a soft or slender part. */
+static PetscReal RigidThreshold(CmsReduction red, PetscReal lmax)
+{
+  PetscReal lref = 0;
+
+  if (red->nb > 0)
+    for (PetscInt j = 0; j < red->nr; j++)
+      if (red->raw_kind[j] == CMS_RAW_NORMAL) lref = PetscMax(lref, red->raw_lambda[j]);
+  if (!(lref > 0)) lref = lmax;
+  return PetscMax(PetscMax(red->rigid_tol * red->rigid_tol * lref, CMS_ZERO_FLOOR * PETSC_MACHINE_EPSILON * lmax), 1e-6 * PetscAbsReal(red->shift));
+}
+
 /* The one rule for the frequency of a final mode (docs/user/output.md): a mode classified rigid
    has frequency exactly 0, whatever round-off its computed eigenvalue carries (it stays in
    red->lambda, /modes/eigenvalue); every other mode f = sqrt(max(lambda, 0)) / (2 pi). Every
@@ -49,6 +73,25 @@ static void SetOrigins(CmsReduction red)
   }
 }
 
+/* More zero-frequency modes than -cms_max_rigid: a mechanism, unless the threshold is at the
+   rounding level, in which case the lowest elastic modes may be below what double precision
+   resolves: the round-off floor of the reduced model (its largest eigenvalue lambda_max) or that
+   of K itself (100 u max_j K_jj/M_jj, which the shift term 1e-6 |sigma| of a shifted problem
+   stays below). */
+static PetscErrorCode MechanismError(CmsReduction red, PetscReal rtol2, PetscReal lmax)
+{
+  MPI_Comm  comm = PetscObjectComm((PetscObject)red);
+  PetscReal dmax, scale, floor;
+
+  PetscFunctionBeginUser;
+  PetscCall(CmsReductionDiagonalRatioMax(red, &dmax));
+  scale = PetscMax(lmax, dmax);
+  floor = CMS_ZERO_FLOOR * PETSC_MACHINE_EPSILON * scale;
+  if (rtol2 <= floor)
+    SETERRQ(comm, PETSC_ERR_USER_INPUT, "the model has %" PetscInt_FMT " zero-frequency modes, more than %" PetscInt_FMT ", all with eigenvalues below %g (rad/s)^2 (%g Hz), at the rounding level 100 u lambda_max of the model (lambda_max >= %g): a mechanism (parts joined by a node or an edge, or loose elements), or a part so thin or slender, or of so high a stiffness contrast, that double precision cannot tell its lowest elastic modes from rigid motion%s; fix the mesh, or declare the count with -cms_max_rigid (docs/user/limitations.md)", red->nrigid, red->max_rigid, (double)rtol2, (double)(PetscSqrtReal(rtol2) / (2 * PETSC_PI)), (double)scale, lmax >= dmax && red->nb > 0 ? " (the constraint or attachment modes carry the stiffest frequencies of the part: fewer interface DOF, or a modal reduction, lower lambda_max)" : "");
+  SETERRQ(comm, PETSC_ERR_USER_INPUT, "the model has %" PetscInt_FMT " zero-frequency modes, more than %" PetscInt_FMT ": a mechanism (parts joined by a node or an edge, or loose elements); fix the mesh or declare the count with -cms_max_rigid", red->nrigid, red->max_rigid);
+}
+
 /* The zero-frequency eigenspace has no preferred basis: the small dense eigensolver returns any
    rotation of it, which changes with round-off (rank count, MUMPS scheduling). Rotate the rigid
    modes to the canonical basis: Gram-Schmidt of the projections of the geometric motions
@@ -58,7 +101,7 @@ static void SetOrigins(CmsReduction red)
 static PetscErrorCode CanonicalRigidBasis(CmsReduction red)
 {
   PetscInt   nz = red->nrigid, nr = red->nr, k = 0, nc = 0;
-  PetscReal *C, *U, *tmp, cmax = 0;
+  PetscReal *C, *U, *tmp, Grr[36];
   Mat        MR = NULL, Pr;
 
   PetscFunctionBeginUser;
@@ -68,14 +111,12 @@ static PetscErrorCode CanonicalRigidBasis(CmsReduction red)
   PetscCall(CmsMatMatMult(red->M, red->R, MAT_INITIAL_MATRIX, &MR));
   PetscCall(MatDenseGetSubMatrix(red->Phi, PETSC_DECIDE, PETSC_DECIDE, 0, nz, &Pr));
   PetscCall(CmsDenseLocalGram(Pr, MR, C)); /* C (nz x nc) = Phi_r^T M R: the projections */
+  PetscCall(CmsDenseLocalGram(red->R, MR, Grr));
   for (PetscInt j = 0; j < nz; j++) C[j + (nc + j) * nz] = 1; /* then the unit directions */
-  for (PetscInt j = 0; j < nc; j++) {
-    PetscReal s = 0;
-    for (PetscInt i = 0; i < nz; i++) s += C[i + j * nz] * C[i + j * nz];
-    cmax = PetscMax(cmax, PetscSqrtReal(s));
-  }
   for (PetscInt j = 0; j < nc + nz && k < nz; j++) {
-    PetscReal *c = &C[j * nz], nrm = 0, ref = j < nc ? cmax : 1;
+    /* a motion's projection is compared with its own M-norm, |C_j| <= ||R_j||_M: translations
+       (unit entries) and rotations (entries of the part's size) alike, whatever the unit of length */
+    PetscReal *c = &C[j * nz], nrm = 0, ref = j < nc ? PetscSqrtReal(PetscMax(Grr[j + j * nc], 0.0)) : 1;
     for (PetscInt pass = 0; pass < 2; pass++)
       for (PetscInt l = 0; l < k; l++) {
         PetscReal d = 0;
@@ -84,7 +125,7 @@ static PetscErrorCode CanonicalRigidBasis(CmsReduction red)
       }
     for (PetscInt i = 0; i < nz; i++) nrm += c[i] * c[i];
     nrm = PetscSqrtReal(nrm);
-    if (nrm <= 1e-6 * ref) continue; /* this motion is not (or no longer) in the rigid subspace */
+    if (!(nrm > 1e-6 * ref)) continue; /* this motion is not (or no longer) in the rigid subspace */
     for (PetscInt i = 0; i < nz; i++) U[i + k * nz] = c[i] / nrm;
     k++;
   }
@@ -111,9 +152,8 @@ static PetscErrorCode CanonicalRigidBasis(CmsReduction red)
    eigenvalue 1. n_T = #{eig(P_T) >= 1 - 1e-6} motions are spanned by T; the deficit
    sum of (1 - eig) over the n_T largest eigenvalues of P_Phi is what the removal took away. A
    deficit above 1e-6, or fewer modes classified rigid than n_T, is an error naming the numbers. */
-static PetscErrorCode CheckRigidKept(CmsReduction red)
+static PetscErrorCode CheckRigidKept(CmsReduction red, char fail[], size_t len)
 {
-  MPI_Comm   comm = PetscObjectComm((PetscObject)red);
   Mat        Phir = NULL, MP;
   PetscInt   nr = red->nr, nf = red->nf, nrig = 0, nT = 0, k = 0;
   PetscReal *G, *H, *QG, *PT, *PP, *lt, *lp, *d, *Ms, *s, smax = 0, deficit = 0;
@@ -156,11 +196,11 @@ static PetscErrorCode CheckRigidKept(CmsReduction red)
   PetscCall(PetscFree3(d, Ms, s));
   PetscCall(PetscFree6(G, H, QG, PT, PP, lt));
   PetscCall(PetscInfo(NULL, "orthonormalization: the raw basis spans %" PetscInt_FMT " of the part's %" PetscInt_FMT " rigid-body modes; after the removal their M-projection deficit is %g, %" PetscInt_FMT " modes classified rigid\n", nT, nrig, (double)deficit, red->nrigid));
-  PetscCheck(deficit <= 1e-6 && red->nrigid >= nT, comm, PETSC_ERR_USER_INPUT, "orthonormalization: removing %" PetscInt_FMT " direction(s) of the raw basis as dependent (reduced mass singular to -cms_dependent_tol %g) took rigid-body motion away: the raw basis spans %" PetscInt_FMT " rigid-body motion(s), the final basis reproduces them to an M-norm deficit of %.3g (sum over the motions of 1 - |projection|^2) and has %" PetscInt_FMT " rigid mode(s) instead of %" PetscInt_FMT "; the removed directions were not dependent: lower -cms_dependent_tol (default 1e-10)", red->ndependent, (double)red->dependent_tol, nT, (double)deficit, red->nrigid, nT);
+  if (!(deficit <= 1e-6 && red->nrigid >= nT)) PetscCall(PetscSNPrintf(fail, len, "orthonormalization: removing %" PetscInt_FMT " direction(s) of the raw basis as dependent (reduced mass singular to -cms_dependent_tol %g) took rigid-body motion away: the raw basis spans %" PetscInt_FMT " rigid-body motion(s), the final basis reproduces them to an M-norm deficit of %.3g (sum over the motions of 1 - |projection|^2) and has %" PetscInt_FMT " rigid mode(s) instead of %" PetscInt_FMT "; the removed directions were not dependent: lower -cms_dependent_tol (default 1e-10)", red->ndependent, (double)red->dependent_tol, nT, (double)deficit, red->nrigid, nT));
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
+static PetscErrorCode OrthonormalizeOnce(CmsReduction red, char fail[], size_t len)
 {
   PetscInt           nr = red->nr, nf = 0, m, ldt;
   PetscReal         *d, *Ms, *s, *W, *KW, *Kw, *lam, smax = 0, lmax = 0, lcut = 0, rtol2, *flip, cond;
@@ -273,12 +313,13 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
     for (PetscInt i = 0; i < nr; i++) red->Q[i + j * nr] *= flip[j];
   PetscCall(PetscFree(flip));
 
-  /* classification: rigid if f <= rigid_tol f_max, i.e. lambda <= rigid_tol^2 lambda_max */
+  /* classification: rigid up to RigidThreshold, elastic up to the cutoff, boundary above */
   PetscCall(AllocFinal(red, nf));
   for (PetscInt j = 0; j < nf; j++) lmax = PetscMax(lmax, lam[j]);
-  /* zero within the relative tolerance, or within the absolute error of a shifted eigensolve
-     (1e-6 |sigma|, i.e. about 1e-14 of the mesh's largest eigenvalue: indistinguishable from 0) */
-  rtol2       = PetscMax(red->rigid_tol * red->rigid_tol * lmax, 1e-6 * PetscAbsReal(red->shift));
+  /* zero within the relative tolerance, the round-off floor of the reduced problem, or the
+     absolute error of a shifted eigensolve (1e-6 |sigma|, about 1e-14 of the mesh's largest
+     eigenvalue): indistinguishable from 0 */
+  rtol2       = RigidThreshold(red, lmax);
   red->nrigid = 0;
   /* CMS bases (with constraint/attachment modes): a mode above the cutoff, the highest retained
      normal-mode eigenvalue, is a boundary eigenvector; below it, an approximation of a normal
@@ -296,14 +337,38 @@ PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
     red->enabled[j]   = red->kind[j] != CMS_MODE_RIGID;
     if (red->kind[j] == CMS_MODE_RIGID) red->nrigid++;
   }
-  PetscCheck(red->nrigid <= red->max_rigid, PetscObjectComm((PetscObject)red), PETSC_ERR_USER_INPUT, "the model has %" PetscInt_FMT " zero-frequency modes, more than %" PetscInt_FMT ": a mechanism (parts joined by a node or an edge, or loose elements); fix the mesh or declare the count with -cms_max_rigid", red->nrigid, red->max_rigid);
+  if (red->nrigid > red->max_rigid) PetscCall(MechanismError(red, rtol2, lmax));
   red->nrigid_span = red->nrigid;
   SetFrequencies(red);
   PetscCall(CanonicalRigidBasis(red));
   SetOrigins(red);
   PetscCall(PetscFree(Kw));
   PetscCall(PetscFree6(d, Ms, s, W, KW, lam));
-  PetscCall(CheckRigidKept(red)); /* after the frees: its error must not leak them */
+  PetscCall(CheckRigidKept(red, fail, len)); /* after the frees */
+  PetscFunctionReturn(0);
+}
+
+/* The orthonormalization with the rigid-body motions kept. Directions light in the mass norm but
+   not dependent (the constraint modes of a thin plate attached on an edge: the scaled reduced
+   mass singular to about (t/L)^4) are removed by the default -cms_dependent_tol and take rigid
+   motion away; unless the user chose the tolerance, the orthonormalization is repeated once with
+   CMS_DEPENDENT_RETRY, near the round-off of the scaled reduced mass (the two-pass path restores
+   M-orthonormality on the full vectors), and the run says so. */
+#define CMS_DEPENDENT_RETRY 1e-14
+
+PetscErrorCode CmsReductionOrthonormalize(CmsReduction red)
+{
+  char fail[1024] = "";
+
+  PetscFunctionBeginUser;
+  PetscCall(OrthonormalizeOnce(red, fail, sizeof(fail)));
+  if (fail[0] && !red->dependent_tol_set && red->dependent_tol > CMS_DEPENDENT_RETRY) {
+    PetscCall(PetscFPrintf(PetscObjectComm((PetscObject)red), PETSC_STDERR, "flexcms: note: removing %" PetscInt_FMT " raw direction(s) light in the reduced mass took rigid-body motion away (they are not dependent): orthonormalized again with -cms_dependent_tol %g\n", red->ndependent, (double)CMS_DEPENDENT_RETRY));
+    red->dependent_tol = CMS_DEPENDENT_RETRY;
+    fail[0]            = 0;
+    PetscCall(OrthonormalizeOnce(red, fail, sizeof(fail)));
+  }
+  PetscCheck(!fail[0], PetscObjectComm((PetscObject)red), PETSC_ERR_USER_INPUT, "%s", fail);
   PetscFunctionReturn(0);
 }
 
@@ -338,7 +403,7 @@ static PetscErrorCode RawRigidSpan(CmsReduction red, PetscInt *count)
     PetscCall(CmsDenseSymEig(nf, Kw, lam));
   }
   for (PetscInt j = 0; j < nf; j++) lmax = PetscMax(lmax, lam[j]);
-  rtol2 = PetscMax(red->rigid_tol * red->rigid_tol * lmax, 1e-6 * PetscAbsReal(red->shift));
+  rtol2 = RigidThreshold(red, lmax);
   for (PetscInt j = 0; j < nf; j++) *count += lam[j] <= rtol2;
   PetscCall(PetscFree(Kw));
   PetscCall(PetscFree6(d, Ms, s, W, KW, lam));

@@ -10,7 +10,7 @@ static PetscErrorCode CheckOptions(CmsReduction red)
   {
     const PetscReal v[]  = {red->rigid_tol, red->dependent_tol, red->resid_tol, red->fmax, red->fmin, red->ortho_cond};
     const char     *n[] = {"-cms_rigid_tol", "-cms_dependent_tol", "-cms_residual_tol", "-cms_fmax", "-cms_fmin", "-cms_ortho_cond"};
-    for (size_t k = 0; k < PETSC_STATIC_ARRAY_LENGTH(v); k++) PetscCheck(!PetscIsInfOrNanReal(v[k]), comm, PETSC_ERR_USER_INPUT, "%s %g: not a finite number", n[k], (double)v[k]);
+    for (size_t k = 0; k < PETSC_STATIC_ARRAY_LENGTH(v); k++) PetscCheck(!PetscIsInfOrNanReal(v[k]), comm, PETSC_ERR_USER_INPUT, "%s %s: not a finite number", n[k], PetscIsNanReal(v[k]) ? "nan" : (v[k] > 0 ? "inf" : "-inf"));
   }
   PetscCheck(red->nmodes >= 0, comm, PETSC_ERR_USER_INPUT, "-cms_nmodes %" PetscInt_FMT " must be non-negative", red->nmodes);
   PetscCheck(red->block_size > 0, comm, PETSC_ERR_USER_INPUT, "-cms_block_size %" PetscInt_FMT " must be positive", red->block_size);
@@ -19,6 +19,8 @@ static PetscErrorCode CheckOptions(CmsReduction red)
   PetscCheck(red->dependent_tol >= 0 && red->dependent_tol < 1, comm, PETSC_ERR_USER_INPUT, "-cms_dependent_tol %g must lie in [0, 1)", (double)red->dependent_tol);
   PetscCheck(red->resid_tol > 0, comm, PETSC_ERR_USER_INPUT, "-cms_residual_tol %g must be positive", (double)red->resid_tol);
   PetscCheck(red->fmax >= 0, comm, PETSC_ERR_USER_INPUT, "-cms_fmax %g must be non-negative (Hz)", (double)red->fmax);
+  /* the Sturm count factors K - (2 pi fmax)^2 M: its shift must be a finite number */
+  PetscCheck(red->fmax < PetscSqrtReal(PETSC_MAX_REAL) / (4 * PETSC_PI) * 1e-3, comm, PETSC_ERR_USER_INPUT, "-cms_fmax %g Hz: too large, (2 pi fmax)^2 times the mass matrix overflows; no mesh has a mode that high: lower -cms_fmax", (double)red->fmax);
   PetscCheck(red->fmin >= 0, comm, PETSC_ERR_USER_INPUT, "-cms_fmin %g must be non-negative (Hz)", (double)red->fmin);
   PetscCheck(!(red->fmax > 0 && red->fmin >= red->fmax), comm, PETSC_ERR_USER_INPUT, "-cms_fmin %g must be below -cms_fmax %g (Hz)", (double)red->fmin, (double)red->fmax);
   PetscFunctionReturn(0);
@@ -78,9 +80,9 @@ PetscErrorCode CmsReductionSetFromOptions(CmsReduction red)
   PetscCall(PetscOptionsInt("-nmodes", "Number of normal modes (fixed-boundary for cb; elastic free-interface for cc; of the model, rigid ones included, for modal)", "CmsReductionSetNumberModes", red->nmodes, &red->nmodes, NULL));
   PetscCall(PetscOptionsInt("-block_size", "Right-hand sides per block in the static (constraint- and attachment-mode) solves", NULL, red->block_size, &red->block_size, NULL));
   PetscCall(PetscOptionsBool("-orthonormalize", "Orthonormalize the raw CMS basis (dense eigensolve of the reduced model)", "CmsReductionSetOrthonormalize", red->orthonormalize, &red->orthonormalize, NULL));
-  PetscCall(PetscOptionsReal("-rigid_tol", "A mode is rigid if its frequency is at most this times the highest frequency of the reduced model", NULL, red->rigid_tol, &red->rigid_tol, NULL));
+  PetscCall(PetscOptionsReal("-rigid_tol", "A mode is rigid if its frequency is at most this times the highest frequency of the retained normal modes (or below the round-off floor 100 u lambda_max of the reduced model)", NULL, red->rigid_tol, &red->rigid_tol, NULL));
   PetscCall(PetscOptionsInt("-max_rigid", "Most zero-frequency modes accepted; more is a mechanism and an error", "CmsReductionSetMaxRigid", red->max_rigid, &red->max_rigid, NULL));
-  PetscCall(PetscOptionsReal("-dependent_tol", "Reduced-mass directions below this (relative, after diagonal scaling) are dependent and removed", NULL, red->dependent_tol, &red->dependent_tol, NULL));
+  PetscCall(PetscOptionsReal("-dependent_tol", "Reduced-mass directions below this (relative, after diagonal scaling) are dependent and removed", NULL, red->dependent_tol, &red->dependent_tol, &red->dependent_tol_set));
   PetscCall(PetscOptionsReal("-ortho_cond", "Orthonormalize in two passes on the full vectors (exact to round-off, O(n nr^2)) when the scaled reduced mass is worse conditioned than this", NULL, red->ortho_cond, &red->ortho_cond, NULL));
   PetscCall(PetscOptionsReal("-fmax", "Compute every normal mode below this frequency (Hz), counted by a Sturm sequence (one extra factorization); overrides -cms_nmodes", NULL, red->fmax, &red->fmax, NULL));
   PetscCall(PetscOptionsReal("-residual_tol", "A normal mode whose relative eigensolver residual exceeds this fails the run (exit 3)", NULL, red->resid_tol, &red->resid_tol, NULL));
