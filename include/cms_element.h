@@ -143,3 +143,21 @@ PetscErrorCode CmsElemShellMatrices(CmsElemType type, const PetscReal x[], const
    recovered later from local strains rotate to global axes with R^T S R. Same geometry errors
    as CmsElemShellMatrices (no material or section checks). */
 PetscErrorCode CmsElemShellFrame(CmsElemType type, const PetscReal x[], PetscReal R[9], PetscReal centroid[3], PetscReal *area, PetscReal *warp);
+
+/* ---- Strains and stresses at the nodes of solid elements (src/elements/stress.c,
+   docs/theory/stresses.md). Components in global axes, in the order xx, yy, zz, xy, yz, zx;
+   shear strains are engineering strains gamma_ij = 2 eps_ij. ---- */
+
+/* G[a][b][k] = dN_b/dx_k at the reference position of node a (nen x nen x 3, row-major), for a
+   solid type and node coordinates x[nen][3]. Errors (PETSC_ERR_USER_INPUT): a non-positive
+   Jacobian at a node; PETSC_ERR_ARG_OUTOFRANGE for a type that is not a solid. No allocation. */
+PetscErrorCode CmsElemSolidNodalGradients(CmsElemType type, const PetscReal x[], PetscReal G[]);
+/* The strain eps[6] at one node from its gradient block Ga = &G[a nen 3] and the element's
+   nodal displacements u[nen][3]. */
+void CmsElemStrainFromGradients(PetscInt nen, const PetscReal Ga[], const PetscReal u[], PetscReal eps[6]);
+/* eps[nen][6]: the strain at every node of the element from u[nen][3]. */
+PetscErrorCode CmsElemSolidNodalStrain(CmsElemType type, const PetscReal x[], const PetscReal u[], PetscReal eps[]);
+/* Isotropic Hooke's law: sig = lambda tr(eps) I + 2 mu eps (tau_ij = mu gamma_ij). */
+void CmsElemStressFromStrain(const CmsMaterial *mat, const PetscReal eps[6], PetscReal sig[6]);
+/* The von Mises equivalent stress of sig[6]. */
+PetscReal CmsElemVonMises(const PetscReal sig[6]);

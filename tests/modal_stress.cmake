@@ -1,0 +1,3 @@
+# Modal stresses and strains (-output_stress, -output_strain): the element routine at the nodes
+# (patch test on distorted elements, Hooke's law, von Mises), and end-to-end checks.
+cms_c_test(NAME test_nodal_strain SOURCES test_nodal_strain.c NP 1)
