@@ -5,7 +5,8 @@
    (Adams FLEX_BODY, Exudyn, MBDyn). The writers of the output layer only format them.
 
    CmsBody is opaque (include/flexcms/private/bodyimpl.h); its options: -output_nodes,
-   -invariants, -invariants_mass. */
+   -invariants, -invariants_mass, -output_stress, -output_strain, -output_stress_modes,
+   -output_stress_precision. */
 #include "cms_assembly.h"
 #include "cms_reduce.h"
 
@@ -47,6 +48,22 @@ typedef struct {
   const PetscReal *I9;          /* [9][nm][nm] (rank 0) */
 } CmsBodyInvariants;
 
+/* Modal stresses and strains at the written nodes (-output_stress, -output_strain;
+   docs/theory/stresses.md): for every mode written, the node average over the solid elements
+   sharing the node of the element values at the node, global axes, components xx yy zz xy yz zx
+   (engineering shear strains). Arrays of this rank's written nodes (CmsBodyNodes.keep order). */
+typedef struct {
+  PetscBool        stress, strain; /* computed */
+  PetscBool        single;         /* -output_stress_precision single: written as float32 */
+  PetscBool        enabled_only;   /* -output_stress_modes enabled */
+  PetscInt         nm;             /* modes with stresses */
+  const PetscInt  *modes;          /* [nm] their final mode numbers (0-based rows of /modes) */
+  PetscInt         nkeep;          /* this rank's written nodes */
+  const PetscReal *sigma, *eps;    /* [nm][nkeep][6], NaN at a node without solid element */
+  const PetscReal *vm;             /* [nm][nkeep] von Mises equivalent of sigma (with stress) */
+  const PetscInt  *nelem;          /* [nkeep] solid elements averaged at the node */
+} CmsBodyStresses;
+
 PetscErrorCode CmsBodyCreate(MPI_Comm comm, CmsBody *body);
 PetscErrorCode CmsBodySetFromOptions(CmsBody body);
 /* Invariants an export needs whatever -invariants says (computed and written too). */
@@ -59,6 +76,12 @@ PetscErrorCode CmsBodySetUpModel(CmsBody body, CmsModel model);
 PetscErrorCode CmsBodyComputeNodes(CmsBody body, CmsModel model);
 /* The invariants of the final modes (collective; after CmsReductionCompute). */
 PetscErrorCode CmsBodyComputeInvariants(CmsBody body, CmsModel model, CmsReduction red);
+/* The stresses and strains of the final modes at the written nodes (collective; after
+   CmsBodyComputeNodes and CmsReductionCompute; nothing unless asked). */
+PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction red);
+/* What was asked (-output_stress, -output_strain), known after CmsBodySetFromOptions. */
+PetscErrorCode CmsBodyGetStressOptions(CmsBody body, PetscBool *stress, PetscBool *strain);
+PetscErrorCode CmsBodyGetStresses(CmsBody body, CmsBodyStresses *st);
 PetscErrorCode CmsBodyGetNodes(CmsBody body, CmsBodyNodes *nodes);
 PetscErrorCode CmsBodyGetInvariants(CmsBody body, CmsBodyInvariants *inv);
 PetscErrorCode CmsBodyDestroy(CmsBody *body);

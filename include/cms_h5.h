@@ -29,6 +29,8 @@ PetscErrorCode CmsH5Create(MPI_Comm comm, const char path[], CmsH5 *h5);
    (some count[d] == 0) still calls, and local may then be NULL. The blocks must tile the
    dataset: the sum of the block sizes must equal the dataset size. */
 PetscErrorCode CmsH5WriteReal(CmsH5 h5, const char name[], PetscInt ndims, const PetscInt gdims[], const PetscInt start[], const PetscInt count[], const PetscReal local[]);
+/* The same stored as IEEE float32 (the values rounded to single precision). */
+PetscErrorCode CmsH5WriteRealSingle(CmsH5 h5, const char name[], PetscInt ndims, const PetscInt gdims[], const PetscInt start[], const PetscInt count[], const PetscReal local[]);
 PetscErrorCode CmsH5WriteInt(CmsH5 h5, const char name[], PetscInt ndims, const PetscInt gdims[], const PetscInt start[], const PetscInt count[], const PetscInt local[]);
 
 /* Write a small array of shape dims[ndims] given identically on every rank (rank 0's copy is

@@ -191,6 +191,7 @@ static PetscErrorCode RunStages(CmsModel model, CmsReduction red, CmsBody body, 
   PetscCall(CmsLogStagePush(CMS_STAGE_WRITE));
   PetscCall(CmsBodyComputeNodes(body, model));
   PetscCall(CmsBodyComputeInvariants(body, model, red));
+  PetscCall(CmsBodyComputeStresses(body, model, red));
   PetscCall(PetscTime(&t_now));
   PetscCall(CmsOutputWrite(out, model, red, body, t_now - t_start));
   PetscCall(CmsLogStagePop());

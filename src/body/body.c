@@ -58,6 +58,7 @@ PetscErrorCode CmsBodySetFromOptions(CmsBody body)
     PetscCheck(!set || NextName(body->groups, &pos, name), body->comm, PETSC_ERR_USER_INPUT, "-output_nodes needs physical group names: -output_nodes group,...");
   }
   PetscCall(CmsBodyInvariantsSetFromOptions(body));
+  PetscCall(CmsBodyStressSetFromOptions(body));
   PetscFunctionReturn(0);
 }
 
@@ -73,6 +74,7 @@ PetscErrorCode CmsBodySetUpModel(CmsBody body, CmsModel model)
   PetscFunctionBeginUser;
   PetscCall(CmsModelSetKeepGroups(model, "-output_nodes", body->groups));
   PetscCall(CmsBodyCheckModel(body, model));
+  PetscCall(CmsBodyStressCheckModel(body, model));
   PetscFunctionReturn(0);
 }
 
@@ -97,6 +99,7 @@ PetscErrorCode CmsBodyDestroy(CmsBody *body)
   if (!*body) PetscFunctionReturn(0);
   PetscCall(CmsBodyNodesReset(*body));
   PetscCall(CmsBodyInvariantsReset(*body));
+  PetscCall(CmsBodyStressReset(*body));
   PetscCall(PetscFree(*body));
   PetscFunctionReturn(0);
 }

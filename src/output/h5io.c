@@ -352,6 +352,23 @@ PetscErrorCode CmsH5WriteReal(CmsH5 h5, const char name[], PetscInt ndims, const
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode CmsH5WriteRealSingle(CmsH5 h5, const char name[], PetscInt ndims, const PetscInt gdims[], const PetscInt start[], const PetscInt count[], const PetscReal local[])
+{
+  PetscInt64 n   = h5_block_size(ndims, count);
+  float     *buf = NULL;
+
+  PetscFunctionBeginUser;
+  /* converted here, so that HDF5 transfers without a type conversion (which would keep MPI-IO
+     from collective writes) */
+  if (local) {
+    PetscCall(PetscMalloc1((size_t)PetscMax(n, 1), &buf));
+    for (PetscInt64 i = 0; i < n; i++) buf[i] = (float)local[i];
+  }
+  PetscCall(h5_write_block(h5, name, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, ndims, gdims, start, count, buf));
+  PetscCall(PetscFree(buf));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CmsH5WriteInt(CmsH5 h5, const char name[], PetscInt ndims, const PetscInt gdims[], const PetscInt start[], const PetscInt count[], const PetscInt local[])
 {
   PetscInt64 *buf = NULL;

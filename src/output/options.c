@@ -104,6 +104,9 @@ PetscErrorCode CmsOutputSetFromOptions(MPI_Comm comm, CmsBody body, CmsOutputOpt
   PetscCheck(!o->mbdyn || o->mbdyn_path[0], comm, PETSC_ERR_USER_INPUT, "-output_mbdyn needs a file name");
   PetscCheck(!o->mbdyn || o->shapes, comm, PETSC_ERR_USER_INPUT, "-output_mbdyn %s needs the mode shapes: drop -output_shapes false", o->mbdyn_path);
   if (body) {
+    PetscBool stress, strain;
+    PetscCall(CmsBodyGetStressOptions(body, &stress, &strain));
+    PetscCheck(o->shapes || !(stress || strain), comm, PETSC_ERR_USER_INPUT, "%s with -output_shapes false: the modal stresses and strains go with the mode shapes whose coordinates they superpose with; drop -output_shapes false or %s", stress ? "-output_stress" : "-output_strain", stress ? "-output_stress" : "-output_strain");
     PetscCall(CmsBodySetTopology(body, o->xdmf));
     if (o->mbdyn) { /* record group 12 (rigid-body inertia) needs I1, I2, I7 */
       const PetscInt need[3] = {1, 2, 7};

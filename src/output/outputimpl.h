@@ -17,6 +17,7 @@ typedef struct {
   CmsReductionInfo        rinfo;
   CmsBodyNodes            sel;
   CmsBodyInvariants       inv;
+  CmsBodyStresses         stress;
   CmsStageTimes           stages;
   PetscLogDouble          t_total;
 } CmsWriter;
@@ -41,6 +42,9 @@ typedef struct {
 void           CmsTextFileOpen(CmsTextFile *t, const char path[]);
 void           CmsTextFileCommit(CmsTextFile *t);
 PetscErrorCode CmsTextFileStatus(MPI_Comm comm, const CmsTextFile *t, const char what[], const char path[]);
+
+/* /modes/stress, /modes/strain, /modes/von_mises (src/output/stress.c). */
+PetscErrorCode CmsStressWrite(CmsH5 h5, const CmsWriter *W);
 
 /* Exports (rank 0 writes, errors collective), each atomically: temp file + rename. */
 PetscErrorCode CmsXdmfWrite(const CmsWriter *W, const char h5path[]);

@@ -366,6 +366,7 @@ static PetscErrorCode WriteAll(CmsH5 h5, const CmsWriter *W, PetscReal **kshapes
   PetscCall(WriteMeshAndDofs(h5, W));
   PetscCall(WriteModes(h5, W));
   if (W->opts->shapes) PetscCall(WriteShapes(h5, W, kshapes));
+  PetscCall(CmsStressWrite(h5, W));
   PetscCall(WriteReduced(h5, W));
   PetscCall(WriteInvariants(h5, W));
   PetscFunctionReturn(0);
@@ -390,6 +391,7 @@ PetscErrorCode CmsWriterGet(const CmsOutputOptions *opts, CmsModel model, CmsRed
   if (body) {
     PetscCall(CmsBodyGetNodes(body, &W->sel));
     PetscCall(CmsBodyGetInvariants(body, &W->inv));
+    PetscCall(CmsBodyGetStresses(body, &W->stress));
   }
   PetscCall(CmsLogStagesGet(W->comm, &W->stages));
   PetscFunctionReturn(0);

@@ -58,6 +58,13 @@ PetscErrorCode CmsXdmfWrite(const CmsWriter *W, const char h5path[])
           fprintf(f, "%s    <DataItem Dimensions=\"%" PetscInt_FMT " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/modes/translations/mode_%03d</DataItem>\n", in, nn, h5, (int)(j + 1));
           fprintf(f, "%s  </Attribute>\n", in);
         }
+        if (W->stress.stress) /* the von Mises equivalent of each mode with stresses */
+          for (PetscInt j = 0; j < W->stress.nm; j++) {
+            PetscInt k = W->stress.modes[j];
+            fprintf(f, "%s  <Attribute Name=\"von_mises_%03d_%.6gHz\" AttributeType=\"Scalar\" Center=\"Node\">\n", in, (int)(k + 1), (double)W->modes.frequency[k]);
+            fprintf(f, "%s    <DataItem Dimensions=\"%" PetscInt_FMT "\" NumberType=\"Float\" Precision=\"%d\" Format=\"HDF\">%s:/modes/von_mises/mode_%03d</DataItem>\n", in, nn, W->stress.single ? 4 : 8, h5, (int)(k + 1));
+            fprintf(f, "%s  </Attribute>\n", in);
+          }
         fprintf(f, "%s</Grid>\n", in);
       }
       if (ntypes > 1) fprintf(f, "    </Grid>\n");

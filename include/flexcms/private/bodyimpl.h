@@ -22,6 +22,10 @@ typedef struct {
   PetscBool selection_set; /* -invariants given */
 } CmsBodyInvariantOptions;
 
+typedef struct {
+  PetscBool stress, strain, enabled_only, single;
+} CmsBodyStressOptions;
+
 struct _p_CmsBody {
   MPI_Comm comm;
   /* options */
@@ -33,6 +37,10 @@ struct _p_CmsBody {
   CmsBodyNodes      nodes;     /* the arrays below are its */
   PetscInt         *keep, *dof_keep, *topo[CMS_TOPO_NTYPES];
   CmsBodyInvariants inv;
+  CmsBodyStressOptions st_opts;
+  CmsBodyStresses      st;
+  PetscInt            *st_modes, *st_nelem;
+  PetscReal           *st_sigma, *st_eps, *st_vm;
   PetscReal        *I3, *I4, *I5, *I6, *I8, *I9;
 };
 
@@ -41,3 +49,6 @@ PetscErrorCode CmsBodyInvariantsSetFromOptions(CmsBody body);
 PetscErrorCode CmsBodyInvariantsReset(CmsBody body);
 PetscErrorCode CmsBodyNodesReset(CmsBody body);
 PetscErrorCode CmsBodyCheckModel(CmsBody body, CmsModel model);
+PetscErrorCode CmsBodyStressSetFromOptions(CmsBody body);
+PetscErrorCode CmsBodyStressCheckModel(CmsBody body, CmsModel model);
+PetscErrorCode CmsBodyStressReset(CmsBody body);

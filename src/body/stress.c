@@ -1,0 +1,312 @@
+/* Modal stresses and strains at the written nodes (-output_stress, -output_strain).
+
+   For every final mode phi_k (or the enabled ones) and every solid element, the strain at each of
+   the element's nodes is eps = B(xi_a) u_e with u_e the mode's displacement of the element's
+   nodes (src/elements/stress.c), the stress sig = D eps with the element's material; each node
+   gets the plain average over the solid elements that share it, whatever their materials (at a
+   material interface the average of both sides). The map u -> sig is linear, so the values of
+   the final modes superpose with the modal coordinates of the displacement:
+   sig(t) = sum_k sig_k q_k(t). docs/theory/stresses.md has the theory.
+
+   Parallel: an element's nodes may be owned by other ranks, so the mode values of the element
+   equations are gathered first (one VecScatter of the rows of Phi), the element contributions
+   summed onto the owners of the nodes (a PetscSF reduction) and averaged there. Fixed DOFs are
+   zero; the nodes eliminated by an RBE2 spider move rigidly with it, u = u_s + theta_s x r. */
+#include "flexcms/private/bodyimpl.h"
+#include <petscsf.h>
+
+static PetscLogEvent CMS_EVENT_STRESS = 0;
+
+static const char *const modes_names[]     = {"all", "enabled"};
+static const char *const precision_names[] = {"double", "single"};
+
+PetscErrorCode CmsBodyStressSetFromOptions(CmsBody body)
+{
+  CmsBodyStressOptions *o = &body->st_opts;
+  PetscInt              m = 0, p = 0;
+  PetscBool             mset, pset;
+
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(body->comm, NULL, "flexcms modal stresses and strains", NULL);
+  PetscCall(PetscOptionsBool("-output_stress", "Write the stress tensor of every mode at the written nodes (/modes/stress; solid elements, node average)", NULL, o->stress, &o->stress, NULL));
+  PetscCall(PetscOptionsBool("-output_strain", "Write the strain tensor of every mode at the written nodes (/modes/strain; engineering shear strains)", NULL, o->strain, &o->strain, NULL));
+  PetscCall(PetscOptionsEList("-output_stress_modes", "Modes with stresses and strains: all final modes or the enabled ones", NULL, modes_names, 2, modes_names[0], &m, &mset));
+  PetscCall(PetscOptionsEList("-output_stress_precision", "Precision of the stress and strain datasets in the file", NULL, precision_names, 2, precision_names[0], &p, &pset));
+  PetscOptionsEnd();
+  o->enabled_only = (PetscBool)(m == 1);
+  o->single       = (PetscBool)(p == 1);
+  PetscCheck(!(mset || pset) || o->stress || o->strain, body->comm, PETSC_ERR_USER_INPUT, "%s applies to the modal stresses and strains: give -output_stress or -output_strain too", mset ? "-output_stress_modes" : "-output_stress_precision");
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsBodyStressCheckModel(CmsBody body, CmsModel model)
+{
+  CmsModelInfo info;
+
+  PetscFunctionBeginUser;
+  if (!body->st_opts.stress && !body->st_opts.strain) PetscFunctionReturn(0);
+  PetscCall(CmsModelGetInfo(model, &info));
+  PetscCheck(!info.matrices, body->comm, PETSC_ERR_USER_INPUT, "%s needs the elements of a mesh (-mesh): a model read from assembled matrices (-matrices) has none", body->st_opts.stress ? "-output_stress" : "-output_strain");
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsBodyGetStressOptions(CmsBody body, PetscBool *stress, PetscBool *strain)
+{
+  PetscFunctionBeginUser;
+  if (stress) *stress = body->st_opts.stress;
+  if (strain) *strain = body->st_opts.strain;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsBodyGetStresses(CmsBody body, CmsBodyStresses *st)
+{
+  PetscFunctionBeginUser;
+  *st = body->st;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsBodyStressReset(CmsBody body)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree(body->st_modes));
+  PetscCall(PetscFree(body->st_nelem));
+  PetscCall(PetscFree(body->st_sigma));
+  PetscCall(PetscFree(body->st_eps));
+  PetscCall(PetscFree(body->st_vm));
+  PetscCall(PetscMemzero(&body->st, sizeof(body->st)));
+  PetscFunctionReturn(0);
+}
+
+static PetscBool IsSolid(CmsElemType t)
+{
+  return (PetscBool)(t >= CMS_ELEM_TET4 && t <= CMS_ELEM_WEDGE6);
+}
+
+/* The sorted distinct equations whose mode values the local solid elements need: their
+   free kernel DOFs and the 6 DOFs of the RBE2 spiders their dependent nodes follow. */
+static PetscErrorCode NeededEquations(const CmsBodyModel *bm, PetscInt *nneed, PetscInt **need)
+{
+  PetscInt n = 0, *list;
+
+  PetscFunctionBeginUser;
+  for (PetscInt e = 0; e < bm->el.n; e++)
+    if (IsSolid(bm->el.type[e])) n += bm->el.kptr[e + 1] - bm->el.kptr[e] + 6 * (bm->el.ptr[e + 1] - bm->el.ptr[e]);
+  PetscCall(PetscMalloc1(PetscMax(n, 1), &list));
+  n = 0;
+  for (PetscInt e = 0; e < bm->el.n; e++) {
+    PetscInt nen = bm->el.ptr[e + 1] - bm->el.ptr[e];
+    if (!IsSolid(bm->el.type[e])) continue;
+    for (PetscInt a = 0; a < nen; a++) {
+      PetscInt q = bm->el.dep[bm->el.ptr[e] + a];
+      for (PetscInt c = 0; c < 3; c++) {
+        PetscInt eq = bm->el.keq[bm->el.kptr[e] + 3 * a + c];
+        if (eq >= 0) list[n++] = eq;
+      }
+      if (q >= 0)
+        for (PetscInt c = 0; c < 6; c++)
+          if (bm->parts.spider[q].eq[c] >= 0) list[n++] = bm->parts.spider[q].eq[c];
+    }
+  }
+  PetscCall(PetscSortRemoveDupsInt(&n, list));
+  *nneed = n;
+  *need  = list;
+  PetscFunctionReturn(0);
+}
+
+/* U[i][j] = Phi(need[i], modes[j]): the rows of the distributed basis this rank needs. */
+static PetscErrorCode GatherRows(Mat Phi, PetscInt nneed, const PetscInt need[], PetscInt nm, const PetscInt modes[], PetscReal **U)
+{
+  Vec                tmpl, loc;
+  IS                 from;
+  VecScatter         sc;
+  const PetscScalar *l;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(PetscMax(nneed * nm, 1), U));
+  PetscCall(MatCreateVecs(Phi, NULL, &tmpl));
+  PetscCall(VecCreateSeq(PETSC_COMM_SELF, nneed, &loc));
+  PetscCall(ISCreateGeneral(PETSC_COMM_SELF, nneed, need, PETSC_USE_POINTER, &from));
+  PetscCall(VecScatterCreate(tmpl, from, loc, NULL, &sc));
+  for (PetscInt j = 0; j < nm; j++) {
+    Vec col;
+    PetscCall(MatDenseGetColumnVecRead(Phi, modes[j], &col));
+    PetscCall(VecScatterBegin(sc, col, loc, INSERT_VALUES, SCATTER_FORWARD));
+    PetscCall(VecScatterEnd(sc, col, loc, INSERT_VALUES, SCATTER_FORWARD));
+    PetscCall(MatDenseRestoreColumnVecRead(Phi, modes[j], &col));
+    PetscCall(VecGetArrayRead(loc, &l));
+    for (PetscInt i = 0; i < nneed; i++) (*U)[i * nm + j] = PetscRealPart(l[i]);
+    PetscCall(VecRestoreArrayRead(loc, &l));
+  }
+  PetscCall(VecScatterDestroy(&sc));
+  PetscCall(ISDestroy(&from));
+  PetscCall(VecDestroy(&loc));
+  PetscCall(VecDestroy(&tmpl));
+  PetscFunctionReturn(0);
+}
+
+/* The value of mode j of the equation eq (>= 0; else 0: a fixed DOF). */
+static inline PetscReal Row(PetscInt eq, PetscInt j, PetscInt nneed, const PetscInt need[], PetscInt nm, const PetscReal U[])
+{
+  PetscInt i;
+  if (eq < 0) return 0.0;
+  (void)PetscFindInt(eq, nneed, need, &i);
+  return U[i * nm + j];
+}
+
+/* ue[j][3 nen]: the displacements of the element's nodes in mode j. */
+static void ElementDisplacements(const CmsBodyModel *bm, PetscInt e, PetscInt nm, PetscInt nneed, const PetscInt need[], const PetscReal U[], PetscReal ue[])
+{
+  PetscInt nen = bm->el.ptr[e + 1] - bm->el.ptr[e];
+
+  for (PetscInt a = 0; a < nen; a++) {
+    PetscInt q = bm->el.dep[bm->el.ptr[e] + a];
+    for (PetscInt c = 0; c < 3; c++) {
+      PetscInt eq = bm->el.keq[bm->el.kptr[e] + 3 * a + c];
+      for (PetscInt j = 0; j < nm; j++) ue[j * 3 * nen + 3 * a + c] = Row(eq, j, nneed, need, nm, U);
+    }
+    if (q >= 0) { /* u = u_s + theta_s x (x_a - x_s) */
+      const CmsSpider *sp = &bm->parts.spider[q];
+      const PetscReal *xa = &bm->el.x[3 * (bm->el.ptr[e] + a)];
+      const PetscReal  r[3] = {xa[0] - sp->x[0], xa[1] - sp->x[1], xa[2] - sp->x[2]};
+      for (PetscInt j = 0; j < nm; j++) {
+        PetscReal s[6];
+        for (PetscInt c = 0; c < 6; c++) s[c] = Row(sp->eq[c], j, nneed, need, nm, U);
+        ue[j * 3 * nen + 3 * a + 0] = s[0] + s[4] * r[2] - s[5] * r[1];
+        ue[j * 3 * nen + 3 * a + 1] = s[1] + s[5] * r[0] - s[3] * r[2];
+        ue[j * 3 * nen + 3 * a + 2] = s[2] + s[3] * r[1] - s[4] * r[0];
+      }
+    }
+  }
+}
+
+PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction red)
+{
+  CmsBodyStressOptions *o  = &body->st_opts;
+  CmsBodyStresses      *st = &body->st;
+  CmsBodyModel          bm;
+  CmsReductionModes     md;
+  PetscInt              nm = 0, *modes, nneed = 0, *need = NULL, ntouch = 0, *touch, unit, nsolid = 0, nsolid_g;
+  PetscReal            *U, *leaf, *root;
+  PetscSF               sf;
+  PetscLayout           layout;
+  MPI_Datatype          dtype;
+
+  PetscFunctionBeginUser;
+  PetscCall(CmsBodyStressReset(body));
+  if (!o->stress && !o->strain) PetscFunctionReturn(0);
+  PetscCheck(body->nodes_done, body->comm, PETSC_ERR_ORDER, "call CmsBodyComputeNodes() first");
+  if (!CMS_EVENT_STRESS) PetscCall(PetscLogEventRegister("CmsStress", CMS_REDUCTION_CLASSID, &CMS_EVENT_STRESS));
+  PetscCall(PetscLogEventBegin(CMS_EVENT_STRESS, 0, 0, 0, 0));
+  PetscCall(CmsBodyModelGet(model, &bm));
+  PetscCall(CmsReductionGetModes(red, &md));
+  PetscCall(PetscMalloc1(PetscMax(md.nf, 1), &modes));
+  for (PetscInt j = 0; j < md.nf; j++)
+    if (!o->enabled_only || md.enabled[j]) modes[nm++] = j;
+  /* per mode: 6 stress and 6 strain sums; then the element count of the node */
+  unit = 12 * nm + 1;
+
+  /* the global nodes of the local solid elements: the leaves of the reduction */
+  for (PetscInt e = 0; e < bm.el.n; e++)
+    if (IsSolid(bm.el.type[e])) ntouch += bm.el.ptr[e + 1] - bm.el.ptr[e], nsolid++;
+  PetscCall(PetscMalloc1(PetscMax(ntouch, 1), &touch));
+  ntouch = 0;
+  for (PetscInt e = 0; e < bm.el.n; e++)
+    if (IsSolid(bm.el.type[e]))
+      for (PetscInt k = bm.el.ptr[e]; k < bm.el.ptr[e + 1]; k++) touch[ntouch++] = bm.el.node[k];
+  PetscCall(PetscSortRemoveDupsInt(&ntouch, touch));
+  PetscCallMPI(MPIU_Allreduce(&nsolid, &nsolid_g, 1, MPIU_INT, MPI_SUM, body->comm));
+  if (!nsolid_g) PetscCall(PetscPrintf(body->comm, "flexcms: warning: %s: the model has no solid elements; the values are those of solid elements only (NaN at every node)\n", o->stress ? "-output_stress" : "-output_strain"));
+
+  PetscCall(NeededEquations(&bm, &nneed, &need));
+  PetscCall(GatherRows(md.Phi, nneed, need, nm, modes, &U));
+
+  /* element values at their nodes, summed per touched node */
+  PetscCall(PetscCalloc1(PetscMax(ntouch * unit, 1), &leaf));
+  {
+    PetscReal G[CMS_ELEM_MAX_NODES * CMS_ELEM_MAX_NODES * 3], *ue;
+    PetscCall(PetscMalloc1(PetscMax(nm * 3 * CMS_ELEM_MAX_NODES, 1), &ue));
+    for (PetscInt e = 0; e < bm.el.n; e++) {
+      const CmsMaterial *mat;
+      PetscInt           nen = bm.el.ptr[e + 1] - bm.el.ptr[e];
+      if (!IsSolid(bm.el.type[e])) continue;
+      mat = &bm.parts.mat[bm.el.prop[e]];
+      PetscCall(CmsElemSolidNodalGradients(bm.el.type[e], &bm.el.x[3 * bm.el.ptr[e]], G));
+      ElementDisplacements(&bm, e, nm, nneed, need, U, ue);
+      for (PetscInt a = 0; a < nen; a++) {
+        PetscInt   s;
+        PetscReal *acc;
+        (void)PetscFindInt(bm.el.node[bm.el.ptr[e] + a], ntouch, touch, &s);
+        acc = &leaf[s * unit];
+        for (PetscInt j = 0; j < nm; j++) {
+          PetscReal eps[6], sig[6];
+          CmsElemStrainFromGradients(nen, &G[a * nen * 3], &ue[j * 3 * nen], eps);
+          CmsElemStressFromStrain(mat, eps, sig);
+          for (PetscInt c = 0; c < 6; c++) {
+            acc[12 * j + c] += sig[c];
+            acc[12 * j + 6 + c] += eps[c];
+          }
+        }
+        acc[12 * nm] += 1.0;
+      }
+    }
+    PetscCall(PetscFree(ue));
+  }
+  PetscCall(PetscFree(U));
+  PetscCall(PetscFree(need));
+
+  /* sums onto the owners of the nodes */
+  PetscCall(PetscLayoutCreate(body->comm, &layout));
+  PetscCall(PetscLayoutSetLocalSize(layout, bm.nodes.n));
+  PetscCall(PetscLayoutSetUp(layout));
+  PetscCall(PetscSFCreate(body->comm, &sf));
+  PetscCall(PetscSFSetGraphLayout(sf, layout, ntouch, NULL, PETSC_COPY_VALUES, touch));
+  PetscCall(PetscLayoutDestroy(&layout));
+  PetscCall(PetscCalloc1(PetscMax(bm.nodes.n * unit, 1), &root));
+  PetscCallMPI(MPI_Type_contiguous((PetscMPIInt)unit, MPIU_REAL, &dtype));
+  PetscCallMPI(MPI_Type_commit(&dtype));
+  PetscCall(PetscSFReduceBegin(sf, dtype, leaf, root, MPI_SUM));
+  PetscCall(PetscSFReduceEnd(sf, dtype, leaf, root, MPI_SUM));
+  PetscCallMPI(MPI_Type_free(&dtype));
+  PetscCall(PetscSFDestroy(&sf));
+  PetscCall(PetscFree(leaf));
+  PetscCall(PetscFree(touch));
+
+  /* averages at the written nodes */
+  {
+    PetscInt nk = body->nodes.nkeep;
+    PetscCall(PetscMalloc1(PetscMax(nk, 1), &body->st_nelem));
+    if (o->stress) {
+      PetscCall(PetscMalloc1(PetscMax(nm * nk * 6, 1), &body->st_sigma));
+      PetscCall(PetscMalloc1(PetscMax(nm * nk, 1), &body->st_vm));
+    }
+    if (o->strain) PetscCall(PetscMalloc1(PetscMax(nm * nk * 6, 1), &body->st_eps));
+    for (PetscInt i = 0; i < nk; i++) {
+      const PetscReal *r   = &root[body->nodes.keep[i] * unit];
+      PetscReal        cnt = r[12 * nm], w = cnt > 0 ? 1.0 / cnt : PETSC_MAX_REAL;
+      body->st_nelem[i]    = (PetscInt)cnt;
+      for (PetscInt j = 0; j < nm; j++)
+        for (PetscInt c = 0; c < 6; c++) {
+          PetscReal s = cnt > 0 ? r[12 * j + c] * w : NAN, e = cnt > 0 ? r[12 * j + 6 + c] * w : NAN;
+          if (o->stress) body->st_sigma[(j * nk + i) * 6 + c] = s;
+          if (o->strain) body->st_eps[(j * nk + i) * 6 + c] = e;
+        }
+      if (o->stress)
+        for (PetscInt j = 0; j < nm; j++) body->st_vm[j * nk + i] = cnt > 0 ? CmsElemVonMises(&body->st_sigma[(j * nk + i) * 6]) : NAN;
+    }
+  }
+  PetscCall(PetscFree(root));
+  body->st_modes   = modes;
+  st->stress       = o->stress;
+  st->strain       = o->strain;
+  st->single       = o->single;
+  st->enabled_only = o->enabled_only;
+  st->nm           = nm;
+  st->modes        = modes;
+  st->nkeep        = body->nodes.nkeep;
+  st->sigma        = body->st_sigma;
+  st->eps          = body->st_eps;
+  st->vm           = body->st_vm;
+  st->nelem        = body->st_nelem;
+  PetscCall(PetscLogEventEnd(CMS_EVENT_STRESS, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,46 @@
+/* /modes/stress, /modes/strain, /modes/von_mises (-output_stress, -output_strain): the modal
+   stresses and strains the body computed at the written nodes (schema in docs/user/output.md). */
+#include "outputimpl.h"
+
+static PetscErrorCode WriteTensor(CmsH5 h5, const CmsWriter *W, const char name[], const PetscReal v[], const char what[], const char units[])
+{
+  const CmsBodyStresses *st = &W->stress;
+  PetscInt               g[3] = {st->nm, W->sel.nkeep_global, 6}, s[3] = {0, W->sel.keep_start, 0}, c[3] = {st->nm, st->nkeep, 6};
+
+  PetscFunctionBeginUser;
+  if (st->single) PetscCall(CmsH5WriteRealSingle(h5, name, 3, g, s, c, v));
+  else PetscCall(CmsH5WriteReal(h5, name, 3, g, s, c, v));
+  PetscCall(CmsH5SetAttrString(h5, name, "layout", "[mode of /modes/stress_modes][node of /mesh][component]"));
+  PetscCall(CmsH5SetAttrString(h5, name, "components", "xx,yy,zz,xy,yz,zx"));
+  PetscCall(CmsH5SetAttrString(h5, name, "quantity", what));
+  PetscCall(CmsH5SetAttrString(h5, name, "axes", "global"));
+  PetscCall(CmsH5SetAttrString(h5, name, "units", units));
+  PetscCall(CmsH5SetAttrString(h5, name, "averaging", "per node: the mean of the values at the node of every solid element (tet4, tet10, hex8, hex20, wedge6) that contains it, over all materials; B evaluated at the node, no extrapolation; NaN at a node of no solid element"));
+  PetscCall(CmsH5SetAttrString(h5, name, "superposition", "value(t) = sum_k value[k] q_k(t), q the modal coordinates of the displacement (/modes/shapes)"));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CmsStressWrite(CmsH5 h5, const CmsWriter *W)
+{
+  const CmsBodyStresses *st = &W->stress;
+  PetscInt               nk = st->nkeep;
+
+  PetscFunctionBeginUser;
+  if (!st->stress && !st->strain) PetscFunctionReturn(0);
+  PetscCall(CmsH5WriteIntReplicated(h5, "/modes/stress_modes", 1, &st->nm, st->modes));
+  PetscCall(CmsH5SetAttrString(h5, "/modes/stress_modes", "content", st->enabled_only ? "rows of /modes of the modes with stresses and strains: the enabled modes (-output_stress_modes enabled)" : "rows of /modes of the modes with stresses and strains: every final mode"));
+  PetscCall(CmsH5WriteInt(h5, "/modes/stress_elements", 1, &W->sel.nkeep_global, &W->sel.keep_start, &nk, st->nelem));
+  PetscCall(CmsH5SetAttrString(h5, "/modes/stress_elements", "content", "solid elements averaged at the node of /mesh (0: no stress or strain at the node, NaN written)"));
+  if (st->stress) PetscCall(WriteTensor(h5, W, "/modes/stress", st->sigma, "Cauchy stress per unit modal coordinate", "stress units of the material options (-material_E) per unit modal coordinate"));
+  if (st->strain) PetscCall(WriteTensor(h5, W, "/modes/strain", st->eps, "small strain per unit modal coordinate, engineering shear strains gamma_ij = 2 eps_ij", "1 per unit modal coordinate"));
+  if (st->stress) { /* the von Mises equivalent, one dataset per mode for the XDMF attributes */
+    char name[64];
+    for (PetscInt j = 0; j < st->nm; j++) {
+      PetscCall(PetscSNPrintf(name, sizeof(name), "/modes/von_mises/mode_%03" PetscInt_FMT, st->modes[j] + 1));
+      if (st->single) PetscCall(CmsH5WriteRealSingle(h5, name, 1, &W->sel.nkeep_global, &W->sel.keep_start, &nk, &st->vm[j * nk]));
+      else PetscCall(CmsH5WriteReal(h5, name, 1, &W->sel.nkeep_global, &W->sel.keep_start, &nk, &st->vm[j * nk]));
+    }
+    PetscCall(CmsH5SetAttrString(h5, "/modes/von_mises", "layout", "mode_NNN (NNN the mode number, from 1): [node of /mesh], the von Mises equivalent of /modes/stress (not superposable: compute it from the superposed tensor)"));
+  }
+  PetscFunctionReturn(0);
+}
