@@ -62,6 +62,11 @@ typedef struct {
   const PetscReal *sigma, *eps;    /* [nm][nkeep][6], NaN at a node without solid element */
   const PetscReal *vm;             /* [nm][nkeep] von Mises equivalent of sigma (with stress) */
   const PetscInt  *nelem;          /* [nkeep] solid elements averaged at the node */
+  /* beams (with stress): the section forces N, Vy, Vz, T, My, Mz (element axes) at every beam end
+     whose node is written, one row per (element, end), not averaged */
+  PetscInt         nbrows, nbrows_global, brow_start; /* this rank's rows, all rows, its first */
+  const PetscReal *beam;           /* [nm][nbrows][6] */
+  const PetscInt  *beam_elem, *beam_node, *beam_end; /* [nbrows] element id, node id, end (0, 1) */
 } CmsBodyStresses;
 
 PetscErrorCode CmsBodyCreate(MPI_Comm comm, CmsBody *body);

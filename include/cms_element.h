@@ -72,6 +72,13 @@ typedef struct {
    Errors (PETSC_ERR_USER_INPUT): zero length, v parallel to the axis, non-positive A/Iy/Iz/J,
    negative ky/kz, E <= 0, rho < 0, nu out of (-1, 0.5). */
 PetscErrorCode CmsElemBeamMatrices(const PetscReal x[6], const CmsMaterial *mat, const CmsBeamSection *sec, PetscReal Ke[], PetscReal Me[], PetscReal *length);
+/* The section forces at both ends of a beam from its nodal displacements u[12] (global axes, dof
+   order of CmsElemBeamMatrices): F[6 a + i], a = node 0, 1, i = N, Vy, Vz, T, My, Mz in the
+   element's local axes (x along the element, y from the orientation vector): the force and moment
+   resultants on the cross-section face of outward normal +x (N > 0 in tension), from the element
+   end loads f = Ke u (exact for an unloaded element: the two-node beam is exact in statics).
+   Errors as CmsElemBeamMatrices. */
+PetscErrorCode CmsElemBeamSectionForces(const PetscReal x[6], const CmsMaterial *mat, const CmsBeamSection *sec, const PetscReal u[12], PetscReal F[12]);
 /* 6x6 row-major mass of a point mass (Nastran CONM2-like) at a 6-DOF node: m I3 on the
    translations and the inertia tensor (3x3 row-major, about the node; NULL = zero) on the
    rotations. (Not named I: complex.h, included by PETSc, defines I.)

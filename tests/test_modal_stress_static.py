@@ -7,7 +7,8 @@ sigma = sum_k sigma_k q_k with q from the reduced static solve, must equal the s
 model's static solution. Full model: K from -write_matrices solved densely here; its stresses from
 an independent recovery (tests/modal_stress_common.py: shape functions written from the textbook
 formulas, gradients at the nodes, node means). Both the raw basis (-cms_orthonormalize 0:
-q_b = Khat_bb^-1 f_b, normal-mode coordinates 0) and the orthonormal basis (q = Phi^T f / lambda)."""
+q_b = Khat_bb^-1 f_b, normal-mode coordinates 0) and the orthonormal basis (q = Phi^T f / lambda).
+Beams: the section forces of a cantilever beam under a tip load against statics."""
 import flexcms_run as fr  # first: it switches to an interpreter with h5py/numpy if needed
 import numpy as np
 from modal_stress_common import Hex20Mesh
@@ -60,7 +61,41 @@ def main():
         c.less(f"{name}: stress: max |sum_k sigma_k q_k - sigma_full| / max |sigma_full| (every node, component)", fr.rel_diff(sig_full[idx], sig), TOL, "Craig-Bampton statics exact, independent recovery")
         c.less(f"{name}: strain: max |sum_k eps_k q_k - eps_full| / max |eps_full|", fr.rel_diff(eps_full[idx], eps), TOL)
         c.true(f"{name}: the load stresses the part", np.max(abs(sig_full)) > 1e3, f"max |sigma| = {np.max(abs(sig_full)):.3e}")
+    beams(c, args)
     c.finish()
+
+
+def beams(c, args):
+    """The cantilever beam (beam_line: 40 beams along x, clamped at root, the tip node the
+    interface) under a tip load P (force and moment, all 6 components): statically determinate,
+    the section resultants on the face of normal +x at x are F(x) = P and
+    M(x) = M_tip + (L - x) e_x x P, in the element axes (here Iy = 4 Iz, v = (0, 1, 1))."""
+    L, A, Iy, Iz, J = 1.0, 1e-4, 4e-9, 1e-9, 5e-9
+    v = np.array([0.0, 1.0, 1.0])
+    sec = ["-beams", "beam", "-beam_beam_A", A, "-beam_beam_Iy", Iy, "-beam_beam_Iz", Iz, "-beam_beam_J", J, "-beam_beam_v", "0,1,1"]
+    res = fr.run(["-mesh", fr.mesh("beam_line"), *fr.material(E, NU, RHO), *sec, "-fix", "root", "-interface", "tip",
+                  "-cms_method", "cb", "-cms_nmodes", 6, "-output_stress"], ranks=args.np)
+    P = np.array([120.0, -35.0, 50.0, 3.0, -7.0, 11.0])  # Fx Fy Fz Mx My Mz at the tip
+    ids = res["/mesh/node_ids"]
+    xyz = res["/mesh/coordinates"]
+    tip = int(ids[np.argmax(xyz[:, 0])])
+    fd = np.zeros(len(res["/dofs/node"]))
+    for k, (n, comp) in enumerate(zip(res["/dofs/node"], res["/dofs/component"])):
+        if n == tip:
+            fd[k] = P[comp]
+    S = res["/modes/shapes"]
+    q = (S @ fd) / res["/modes/eigenvalue"]
+    F = np.einsum("k,krc->rc", q, res["/modes/beam_forces"])
+    ex = np.array([1.0, 0.0, 0.0])
+    ey = v - v.dot(ex) * ex
+    ey /= np.linalg.norm(ey)
+    R = np.array([ex, ey, np.cross(ex, ey)])
+    pos = {n: k for k, n in enumerate(ids)}
+    x = xyz[[pos[n] for n in res["/modes/beam_force_node"]], 0]
+    exact = np.array([np.concatenate([R @ P[:3], R @ (P[3:] + np.cross((L - xi) * ex, P[:3]))]) for xi in x])
+    c.equal("beams: two rows per element (every end written)", len(x), 2 * 40)
+    c.less("beams: section forces sum_k F_k q_k vs statics (N, Vy, Vz, T, My, Mz at every end)", fr.rel_diff(exact, F), TOL, "statically determinate cantilever, CB statics exact")
+    c.true("beams: no solid stress at beam nodes (NaN)", np.isnan(res["/modes/stress"]).all())
 
 
 if __name__ == "__main__":

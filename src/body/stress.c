@@ -73,6 +73,8 @@ PetscErrorCode CmsBodyStressReset(CmsBody body)
   PetscCall(PetscFree(body->st_sigma));
   PetscCall(PetscFree(body->st_eps));
   PetscCall(PetscFree(body->st_vm));
+  PetscCall(PetscFree(body->st_beam));
+  PetscCall(PetscFree3(body->st_beam_elem, body->st_beam_node, body->st_beam_end));
   PetscCall(PetscMemzero(&body->st, sizeof(body->st)));
   PetscFunctionReturn(0);
 }
@@ -82,7 +84,19 @@ static PetscBool IsSolid(CmsElemType t)
   return (PetscBool)(t >= CMS_ELEM_TET4 && t <= CMS_ELEM_WEDGE6);
 }
 
-/* The sorted distinct equations whose mode values the local solid elements need: their
+/* The elements whose values are recovered: solids, and beams for their section forces. */
+static PetscBool IsRecovered(CmsElemType t)
+{
+  return (PetscBool)(IsSolid(t) || t == CMS_ELEM_BEAM2);
+}
+
+/* Kernel components per node of element e: 3 (solid) or 6 (beam). */
+static inline PetscInt NodeComp(const CmsBodyModel *bm, PetscInt e)
+{
+  return (bm->el.kptr[e + 1] - bm->el.kptr[e]) / (bm->el.ptr[e + 1] - bm->el.ptr[e]);
+}
+
+/* The sorted distinct equations whose mode values the local solids and beams need: their
    free kernel DOFs and the 6 DOFs of the RBE2 spiders their dependent nodes follow. */
 static PetscErrorCode NeededEquations(const CmsBodyModel *bm, PetscInt *nneed, PetscInt **need)
 {
@@ -90,16 +104,17 @@ static PetscErrorCode NeededEquations(const CmsBodyModel *bm, PetscInt *nneed, P
 
   PetscFunctionBeginUser;
   for (PetscInt e = 0; e < bm->el.n; e++)
-    if (IsSolid(bm->el.type[e])) n += bm->el.kptr[e + 1] - bm->el.kptr[e] + 6 * (bm->el.ptr[e + 1] - bm->el.ptr[e]);
+    if (IsRecovered(bm->el.type[e])) n += bm->el.kptr[e + 1] - bm->el.kptr[e] + 6 * (bm->el.ptr[e + 1] - bm->el.ptr[e]);
   PetscCall(PetscMalloc1(PetscMax(n, 1), &list));
   n = 0;
   for (PetscInt e = 0; e < bm->el.n; e++) {
-    PetscInt nen = bm->el.ptr[e + 1] - bm->el.ptr[e];
-    if (!IsSolid(bm->el.type[e])) continue;
+    PetscInt nen = bm->el.ptr[e + 1] - bm->el.ptr[e], nc;
+    if (!IsRecovered(bm->el.type[e])) continue;
+    nc = NodeComp(bm, e);
     for (PetscInt a = 0; a < nen; a++) {
       PetscInt q = bm->el.dep[bm->el.ptr[e] + a];
-      for (PetscInt c = 0; c < 3; c++) {
-        PetscInt eq = bm->el.keq[bm->el.kptr[e] + 3 * a + c];
+      for (PetscInt c = 0; c < nc; c++) {
+        PetscInt eq = bm->el.keq[bm->el.kptr[e] + nc * a + c];
         if (eq >= 0) list[n++] = eq;
       }
       if (q >= 0)
@@ -153,30 +168,98 @@ static inline PetscReal Row(PetscInt eq, PetscInt j, PetscInt nneed, const Petsc
   return U[i * nm + j];
 }
 
-/* ue[j][3 nen]: the displacements of the element's nodes in mode j. */
+/* ue[j][nc nen]: the displacements (and, nc = 6, rotations) of the element's nodes in mode j. */
 static void ElementDisplacements(const CmsBodyModel *bm, PetscInt e, PetscInt nm, PetscInt nneed, const PetscInt need[], const PetscReal U[], PetscReal ue[])
 {
-  PetscInt nen = bm->el.ptr[e + 1] - bm->el.ptr[e];
+  PetscInt nen = bm->el.ptr[e + 1] - bm->el.ptr[e], nc = NodeComp(bm, e), ld = nc * nen;
 
   for (PetscInt a = 0; a < nen; a++) {
     PetscInt q = bm->el.dep[bm->el.ptr[e] + a];
-    for (PetscInt c = 0; c < 3; c++) {
-      PetscInt eq = bm->el.keq[bm->el.kptr[e] + 3 * a + c];
-      for (PetscInt j = 0; j < nm; j++) ue[j * 3 * nen + 3 * a + c] = Row(eq, j, nneed, need, nm, U);
+    for (PetscInt c = 0; c < nc; c++) {
+      PetscInt eq = bm->el.keq[bm->el.kptr[e] + nc * a + c];
+      for (PetscInt j = 0; j < nm; j++) ue[j * ld + nc * a + c] = Row(eq, j, nneed, need, nm, U);
     }
-    if (q >= 0) { /* u = u_s + theta_s x (x_a - x_s) */
+    if (q >= 0) { /* u = u_s + theta_s x (x_a - x_s), theta = theta_s */
       const CmsSpider *sp = &bm->parts.spider[q];
       const PetscReal *xa = &bm->el.x[3 * (bm->el.ptr[e] + a)];
       const PetscReal  r[3] = {xa[0] - sp->x[0], xa[1] - sp->x[1], xa[2] - sp->x[2]};
       for (PetscInt j = 0; j < nm; j++) {
         PetscReal s[6];
         for (PetscInt c = 0; c < 6; c++) s[c] = Row(sp->eq[c], j, nneed, need, nm, U);
-        ue[j * 3 * nen + 3 * a + 0] = s[0] + s[4] * r[2] - s[5] * r[1];
-        ue[j * 3 * nen + 3 * a + 1] = s[1] + s[5] * r[0] - s[3] * r[2];
-        ue[j * 3 * nen + 3 * a + 2] = s[2] + s[3] * r[1] - s[4] * r[0];
+        ue[j * ld + nc * a + 0] = s[0] + s[4] * r[2] - s[5] * r[1];
+        ue[j * ld + nc * a + 1] = s[1] + s[5] * r[0] - s[3] * r[2];
+        ue[j * ld + nc * a + 2] = s[2] + s[3] * r[1] - s[4] * r[0];
+        for (PetscInt c = 3; c < nc; c++) ue[j * ld + nc * a + c] = s[c];
       }
     }
   }
+}
+
+/* The section forces of the local beams at their written ends: which ends are written and their
+   node ids come from the owners of the nodes (a broadcast over the beam ends). */
+static PetscErrorCode BeamForces(CmsBody body, const CmsBodyModel *bm, PetscInt nm, PetscInt nneed, const PetscInt need[], const PetscReal U[])
+{
+  CmsBodyStresses *st = &body->st;
+  PetscInt         nb = 0, *gidx, *root, *leaf, *ids, nrows = 0;
+  PetscSF          sf;
+  PetscLayout      layout;
+  PetscReal       *ue;
+
+  PetscFunctionBeginUser;
+  for (PetscInt e = 0; e < bm->el.n; e++) nb += bm->el.type[e] == CMS_ELEM_BEAM2;
+  PetscCall(PetscMalloc4(PetscMax(2 * nb, 1), &gidx, PetscMax(2 * bm->nodes.n, 1), &root, PetscMax(2 * nb, 1), &leaf, PetscMax(2 * nb, 1), &ids));
+  for (PetscInt e = 0, k = 0; e < bm->el.n; e++)
+    if (bm->el.type[e] == CMS_ELEM_BEAM2)
+      for (PetscInt a = 0; a < 2; a++) gidx[k++] = bm->el.node[bm->el.ptr[e] + a];
+  for (PetscInt a = 0; a < bm->nodes.n; a++) root[a] = 0;
+  for (PetscInt i = 0; i < body->nodes.nkeep; i++) root[body->nodes.keep[i]] = 1;
+  PetscCall(PetscLayoutCreate(body->comm, &layout));
+  PetscCall(PetscLayoutSetLocalSize(layout, bm->nodes.n));
+  PetscCall(PetscLayoutSetUp(layout));
+  PetscCall(PetscSFCreate(body->comm, &sf));
+  PetscCall(PetscSFSetGraphLayout(sf, layout, 2 * nb, NULL, PETSC_COPY_VALUES, gidx));
+  PetscCall(PetscLayoutDestroy(&layout));
+  PetscCall(PetscSFBcastBegin(sf, MPIU_INT, root, leaf, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(sf, MPIU_INT, root, leaf, MPI_REPLACE));
+  PetscCall(PetscSFBcastBegin(sf, MPIU_INT, bm->nodes.id, ids, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(sf, MPIU_INT, bm->nodes.id, ids, MPI_REPLACE));
+  PetscCall(PetscSFDestroy(&sf));
+  for (PetscInt k = 0; k < 2 * nb; k++) nrows += leaf[k];
+  PetscCall(PetscMalloc1(PetscMax(nm * nrows * 6, 1), &body->st_beam));
+  PetscCall(PetscMalloc3(PetscMax(nrows, 1), &body->st_beam_elem, PetscMax(nrows, 1), &body->st_beam_node, PetscMax(nrows, 1), &body->st_beam_end));
+  PetscCall(PetscMalloc1(PetscMax(12 * nm, 1), &ue));
+  for (PetscInt e = 0, k = 0, r = 0; e < bm->el.n; e++) {
+    const CmsBeamGroup *grp;
+    if (bm->el.type[e] != CMS_ELEM_BEAM2) continue;
+    grp = &bm->parts.beam[bm->el.prop[e]];
+    ElementDisplacements(bm, e, nm, nneed, need, U, ue);
+    for (PetscInt j = 0; j < nm; j++) {
+      PetscReal F[12];
+      PetscCall(CmsElemBeamSectionForces(&bm->el.x[3 * bm->el.ptr[e]], &bm->parts.mat[grp->mat], &grp->sec, &ue[12 * j], F));
+      for (PetscInt a = 0, rr = r; a < 2; a++)
+        if (leaf[k + a]) {
+          for (PetscInt c = 0; c < 6; c++) body->st_beam[(j * nrows + rr) * 6 + c] = F[6 * a + c];
+          rr++;
+        }
+    }
+    for (PetscInt a = 0; a < 2; a++, k++)
+      if (leaf[k]) {
+        body->st_beam_elem[r] = bm->el.id[e];
+        body->st_beam_node[r] = ids[k];
+        body->st_beam_end[r]  = a;
+        r++;
+      }
+  }
+  PetscCall(PetscFree(ue));
+  PetscCall(PetscFree4(gidx, root, leaf, ids));
+  st->nbrows = nrows;
+  PetscCall(CmsExclusiveScan(body->comm, nrows, &st->brow_start));
+  PetscCallMPI(MPIU_Allreduce(&nrows, &st->nbrows_global, 1, MPIU_INT, MPI_SUM, body->comm));
+  st->beam      = body->st_beam;
+  st->beam_elem = body->st_beam_elem;
+  st->beam_node = body->st_beam_node;
+  st->beam_end  = body->st_beam_end;
+  PetscFunctionReturn(0);
 }
 
 PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction red)
@@ -208,6 +291,7 @@ PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction
   /* the global nodes of the local solid elements: the leaves of the reduction */
   for (PetscInt e = 0; e < bm.el.n; e++)
     if (IsSolid(bm.el.type[e])) ntouch += bm.el.ptr[e + 1] - bm.el.ptr[e], nsolid++;
+    else if (bm.el.type[e] == CMS_ELEM_BEAM2 && o->stress) nsolid++; /* beams give section forces */
   PetscCall(PetscMalloc1(PetscMax(ntouch, 1), &touch));
   ntouch = 0;
   for (PetscInt e = 0; e < bm.el.n; e++)
@@ -215,7 +299,7 @@ PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction
       for (PetscInt k = bm.el.ptr[e]; k < bm.el.ptr[e + 1]; k++) touch[ntouch++] = bm.el.node[k];
   PetscCall(PetscSortRemoveDupsInt(&ntouch, touch));
   PetscCallMPI(MPIU_Allreduce(&nsolid, &nsolid_g, 1, MPIU_INT, MPI_SUM, body->comm));
-  if (!nsolid_g) PetscCall(PetscPrintf(body->comm, "flexcms: warning: %s: the model has no solid elements; the values are those of solid elements only (NaN at every node)\n", o->stress ? "-output_stress" : "-output_strain"));
+  if (!nsolid_g) PetscCall(PetscPrintf(body->comm, "flexcms: warning: %s: the model has no solid elements%s; the stresses and strains are those of solid elements only (NaN at every node)\n", o->stress ? "-output_stress" : "-output_strain", o->stress ? " nor beams" : ""));
 
   PetscCall(NeededEquations(&bm, &nneed, &need));
   PetscCall(GatherRows(md.Phi, nneed, need, nm, modes, &U));
@@ -224,7 +308,7 @@ PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction
   PetscCall(PetscCalloc1(PetscMax(ntouch * unit, 1), &leaf));
   {
     PetscReal G[CMS_ELEM_MAX_NODES * CMS_ELEM_MAX_NODES * 3], *ue;
-    PetscCall(PetscMalloc1(PetscMax(nm * 3 * CMS_ELEM_MAX_NODES, 1), &ue));
+    PetscCall(PetscMalloc1(PetscMax(nm * 6 * CMS_ELEM_MAX_NODES, 1), &ue));
     for (PetscInt e = 0; e < bm.el.n; e++) {
       const CmsMaterial *mat;
       PetscInt           nen = bm.el.ptr[e + 1] - bm.el.ptr[e];
@@ -251,6 +335,7 @@ PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction
     }
     PetscCall(PetscFree(ue));
   }
+  if (o->stress) PetscCall(BeamForces(body, &bm, nm, nneed, need, U));
   PetscCall(PetscFree(U));
   PetscCall(PetscFree(need));
 

@@ -142,18 +142,13 @@ static void ToGlobal(const PetscReal R[3][3], const PetscReal Al[], PetscReal Ag
     }
 }
 
-PetscErrorCode CmsElemBeamMatrices(const PetscReal x[6], const CmsMaterial *mat, const CmsBeamSection *sec, PetscReal Ke[], PetscReal Me[], PetscReal *length)
+/* The local frame: R rows = local x (along the element), y, z in global components, L the length.
+   Errors as documented for CmsElemBeamMatrices (zero length, v parallel to the axis). */
+static PetscErrorCode BeamFrame(const PetscReal x[6], const CmsBeamSection *sec, PetscReal R[3][3], PetscReal *length)
 {
-  PetscReal d[3], L, scale = 0.0, R[3][3], vn, zn, G, phi_y, phi_z;
-  PetscReal Al[NDOF * NDOF], P[4][4];
+  PetscReal d[3], L, scale = 0.0, vn, zn;
 
   PetscFunctionBeginUser;
-  PetscCheck(mat->E > 0.0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "beam: Young's modulus E = %g must be positive", (double)mat->E);
-  PetscCheck(mat->nu > -1.0 && mat->nu < 0.5, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "beam: Poisson ratio nu = %g must lie in (-1, 0.5)", (double)mat->nu);
-  PetscCheck(mat->rho >= 0.0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "beam: density rho = %g must be non-negative", (double)mat->rho);
-  PetscCheck(sec->A > 0.0 && sec->Iy > 0.0 && sec->Iz > 0.0 && sec->J > 0.0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "beam section: A = %g, Iy = %g, Iz = %g, J = %g must all be positive", (double)sec->A, (double)sec->Iy, (double)sec->Iz, (double)sec->J);
-  PetscCheck(sec->ky >= 0.0 && sec->kz >= 0.0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "beam section: shear correction factors ky = %g, kz = %g must be non-negative (0 = Euler-Bernoulli)", (double)sec->ky, (double)sec->kz);
-
   /* local x axis along the element */
   for (PetscInt i = 0; i < 3; i++) {
     d[i]  = x[3 + i] - x[i];
@@ -173,6 +168,23 @@ PetscErrorCode CmsElemBeamMatrices(const PetscReal x[6], const CmsMaterial *mat,
   R[1][0] = R[2][1] * R[0][2] - R[2][2] * R[0][1];
   R[1][1] = R[2][2] * R[0][0] - R[2][0] * R[0][2];
   R[1][2] = R[2][0] * R[0][1] - R[2][1] * R[0][0];
+  *length = L;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode CmsElemBeamMatrices(const PetscReal x[6], const CmsMaterial *mat, const CmsBeamSection *sec, PetscReal Ke[], PetscReal Me[], PetscReal *length)
+{
+  PetscReal L, R[3][3], G, phi_y, phi_z;
+  PetscReal Al[NDOF * NDOF], P[4][4];
+
+  PetscFunctionBeginUser;
+  PetscCheck(mat->E > 0.0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "beam: Young's modulus E = %g must be positive", (double)mat->E);
+  PetscCheck(mat->nu > -1.0 && mat->nu < 0.5, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "beam: Poisson ratio nu = %g must lie in (-1, 0.5)", (double)mat->nu);
+  PetscCheck(mat->rho >= 0.0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "beam: density rho = %g must be non-negative", (double)mat->rho);
+  PetscCheck(sec->A > 0.0 && sec->Iy > 0.0 && sec->Iz > 0.0 && sec->J > 0.0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "beam section: A = %g, Iy = %g, Iz = %g, J = %g must all be positive", (double)sec->A, (double)sec->Iy, (double)sec->Iz, (double)sec->J);
+  PetscCheck(sec->ky >= 0.0 && sec->kz >= 0.0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "beam section: shear correction factors ky = %g, kz = %g must be non-negative (0 = Euler-Bernoulli)", (double)sec->ky, (double)sec->kz);
+
+  PetscCall(BeamFrame(x, sec, R, &L));
   if (length) *length = L;
 
   G = 0.5 * mat->E / (1.0 + mat->nu);
@@ -235,5 +247,31 @@ PetscErrorCode CmsElemPointMass(PetscReal m, const PetscReal inertia[9], PetscRe
     Me[i * 6 + i] = m;
     for (PetscInt j = 0; j < 3; j++) Me[(3 + i) * 6 + 3 + j] = Is[3 * i + j];
   }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode CmsElemBeamSectionForces(const PetscReal x[6], const CmsMaterial *mat, const CmsBeamSection *sec, const PetscReal u[12], PetscReal F[12])
+{
+  PetscReal Ke[NDOF * NDOF], R[3][3], L, f[NDOF];
+
+  PetscFunctionBeginUser;
+  PetscCall(CmsElemBeamMatrices(x, mat, sec, Ke, NULL, NULL));
+  PetscCall(BeamFrame(x, sec, R, &L));
+  /* the end forces and moments the nodes exert on the element, f = Ke u (global) */
+  for (PetscInt i = 0; i < NDOF; i++) {
+    f[i] = 0.0;
+    for (PetscInt j = 0; j < NDOF; j++) f[i] += Ke[i * NDOF + j] * u[j];
+  }
+  /* in local axes; the section resultant on the face of outward normal +x is the end load at
+     node 1 and minus the end load at node 0 (tension, and moments by the right-hand rule about
+     the local axes, positive) */
+  for (PetscInt a = 0; a < 2; a++)
+    for (PetscInt b = 0; b < 2; b++)
+      for (PetscInt i = 0; i < 3; i++) {
+        PetscReal v = 0.0;
+        for (PetscInt k = 0; k < 3; k++) v += R[i][k] * f[6 * a + 3 * b + k];
+        F[6 * a + (b ? 3 : 0) + i] = a ? v : -v;
+      }
+  /* order (N, Vy, Vz, T, My, Mz) per node */
   PetscFunctionReturn(PETSC_SUCCESS);
 }

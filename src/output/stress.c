@@ -33,6 +33,19 @@ PetscErrorCode CmsStressWrite(CmsH5 h5, const CmsWriter *W)
   PetscCall(CmsH5SetAttrString(h5, "/modes/stress_elements", "content", "solid elements averaged at the node of /mesh (0: no stress or strain at the node, NaN written)"));
   if (st->stress) PetscCall(WriteTensor(h5, W, "/modes/stress", st->sigma, "Cauchy stress per unit modal coordinate", "stress units of the material options (-material_E) per unit modal coordinate"));
   if (st->strain) PetscCall(WriteTensor(h5, W, "/modes/strain", st->eps, "small strain per unit modal coordinate, engineering shear strains gamma_ij = 2 eps_ij", "1 per unit modal coordinate"));
+  if (st->stress && st->nbrows_global) { /* beams: section forces at the written ends */
+    PetscInt g[3] = {st->nm, st->nbrows_global, 6}, s0[3] = {0, st->brow_start, 0}, c[3] = {st->nm, st->nbrows, 6};
+    if (st->single) PetscCall(CmsH5WriteRealSingle(h5, "/modes/beam_forces", 3, g, s0, c, st->beam));
+    else PetscCall(CmsH5WriteReal(h5, "/modes/beam_forces", 3, g, s0, c, st->beam));
+    PetscCall(CmsH5WriteInt(h5, "/modes/beam_force_element", 1, &g[1], &s0[1], &c[1], st->beam_elem));
+    PetscCall(CmsH5WriteInt(h5, "/modes/beam_force_node", 1, &g[1], &s0[1], &c[1], st->beam_node));
+    PetscCall(CmsH5WriteInt(h5, "/modes/beam_force_end", 1, &g[1], &s0[1], &c[1], st->beam_end));
+    PetscCall(CmsH5SetAttrString(h5, "/modes/beam_forces", "layout", "[mode of /modes/stress_modes][beam end: /modes/beam_force_element, _node, _end][component]"));
+    PetscCall(CmsH5SetAttrString(h5, "/modes/beam_forces", "components", "N,Vy,Vz,T,My,Mz"));
+    PetscCall(CmsH5SetAttrString(h5, "/modes/beam_forces", "axes", "element-local: x from the element's first node to its second, y the component of the orientation vector (-beam_<group>_v) normal to x, z = x cross y"));
+    PetscCall(CmsH5SetAttrString(h5, "/modes/beam_forces", "quantity", "section force and moment resultants on the cross-section face of outward normal +x at the element end (N > 0 in tension), from the element end loads Ke u; one row per element end, not averaged"));
+    PetscCall(CmsH5SetAttrString(h5, "/modes/beam_forces", "units", "force (N, Vy, Vz) and force x length (T, My, Mz) units of the model per unit modal coordinate"));
+  }
   if (st->stress) { /* the von Mises equivalent, one dataset per mode for the XDMF attributes */
     char name[64];
     for (PetscInt j = 0; j < st->nm; j++) {
