@@ -142,6 +142,15 @@ void CmsShellSectionDefault(PetscReal t, CmsShellSection *sec);
    (warp >= 90). PETSC_ERR_ARG_WRONG for a type that is not a shell. */
 PetscErrorCode CmsElemShellMatrices(CmsElemType type, const PetscReal x[], const CmsMaterial *mat, const CmsShellSection *sec, PetscReal Ke[], PetscReal Me[], PetscReal *area, PetscReal *warp);
 
+/* Stresses at the nodes of a tri3 or quad4 shell from its nodal displacements and rotations
+   u[6 nen] (global axes): S[a][f][6], node a, f = 0 bottom (z = -t/2 along the element normal n),
+   1 mid-surface, 2 top (z = +t/2), the plane-stress tensor sigma = C (e + z kappa) in GLOBAL axes
+   (xx yy zz xy yz zx; R^T S_local R with the frame of CmsElemShellFrame). e: the membrane strain of
+   the linear (tri3) / bilinear (quad4) interpolation of the in-plane translations (the drilling
+   rotations do not enter it); kappa: the DKT/DKQ curvature, both at the node
+   (docs/theory/stresses.md). Errors as CmsElemShellMatrices. */
+PetscErrorCode CmsElemShellNodalStress(CmsElemType type, const PetscReal x[], const CmsMaterial *mat, const CmsShellSection *sec, const PetscReal u[], PetscReal S[]);
+
 /* The element's local frame: R (3x3 row-major) has the local axes e1, e2, n as rows in global
    components (local components = R * global), n the unit normal of the (mean) plane and e1 along
    x1 - x0 (tri3) or the diagonal x2 - x0 (quad4); centroid[3] = the mean of the nodes, the

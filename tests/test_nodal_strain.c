@@ -4,7 +4,8 @@
    engineering shears, at every node: so does any average over the elements sharing a node), a
    rigid rotation gives zero strain, a quadratic field on affinely mapped quadratic elements gives
    the exact linear strain at the nodes, Hooke's law and the von Mises stress against closed
-   forms (uniaxial stress, pure shear), and the error paths. */
+   forms (uniaxial stress, pure shear), the membrane and bending patch tests of the shell stresses
+   (tri3, quad4) in a tilted plane, and the error paths. */
 #include <petscsys.h>
 #include "cms_element.h"
 
@@ -144,6 +145,65 @@ static PetscErrorCode HookeVonMises(void)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* Shells: a flat tri3 and a flat, distorted quad4 in a tilted plane with a linear in-plane field
+   (membrane strain e = sym(A), engineering shear) and w = (a x^2 + b y^2)/2 + c x y (curvature
+   kappa = (-a, -b, -2c) of beta = -grad w): the plane-stress tensor C (e + z kappa) at z = -t/2,
+   0, t/2 at every node, rotated to global axes (the patch tests of the membrane and of DKT/DKQ). */
+static PetscErrorCode ShellPatch(CmsElemType type)
+{
+  const CmsMaterial mat = {7.0e10, 0.33, 2700.0};
+  CmsShellSection   sec;
+  /* plane axes: rows e1, e2, n of a rotation */
+  const PetscReal c1 = PetscCosReal(0.4), s1 = PetscSinReal(0.4), c2 = PetscCosReal(-0.7), s2 = PetscSinReal(-0.7);
+  const PetscReal R[3][3] = {
+    {c2,       s2 * c1, s2 * s1},
+    {-s2,      c2 * c1, c2 * s1},
+    {0.0,      -s1,     c1     }
+  };
+  const PetscReal XY[4][2] = {{0.1, -0.2}, {1.3, 0.1}, {1.1, 0.9}, {-0.2, 0.7}}, x0[3] = {0.5, -1.0, 2.0};
+  const PetscReal A[2][2] = {{2e-4, -1e-4}, {3e-4, -5e-5}}, a = 0.02, b = -0.01, cc = 0.015;
+  PetscInt        nen = type == CMS_ELEM_TRI3 ? 3 : 4;
+  PetscReal       x[12], u[24], S[4 * 3 * 6], err = 0.0, smax = 0.0, E2 = mat.E / (1 - mat.nu * mat.nu);
+
+  PetscFunctionBeginUser;
+  CmsShellSectionDefault(0.02, &sec);
+  for (PetscInt n = 0; n < nen; n++) {
+    const PetscReal X = XY[n][0], Y = XY[n][1];
+    /* local translations and rotations: u, v linear, w quadratic, rx = dw/dy, ry = -dw/dx */
+    const PetscReal ul[3] = {A[0][0] * X + A[0][1] * Y, A[1][0] * X + A[1][1] * Y, 0.5 * (a * X * X + b * Y * Y) + cc * X * Y};
+    const PetscReal rl[3] = {b * Y + cc * X, -(a * X + cc * Y), 0.5 * (A[1][0] - A[0][1])};
+    for (PetscInt i = 0; i < 3; i++) {
+      x[3 * n + i] = x0[i] + R[0][i] * X + R[1][i] * Y;
+      u[6 * n + i] = u[6 * n + 3 + i] = 0.0;
+      for (PetscInt m = 0; m < 3; m++) {
+        u[6 * n + i] += R[m][i] * ul[m];
+        u[6 * n + 3 + i] += R[m][i] * rl[m];
+      }
+    }
+  }
+  PetscCall(CmsElemShellNodalStress(type, x, &mat, &sec, u, S));
+  for (PetscInt f = 0; f < 3; f++) {
+    const PetscReal z = 0.5 * (f - 1) * sec.t;
+    const PetscReal e[3] = {A[0][0] - z * a, A[1][1] - z * b, A[0][1] + A[1][0] - 2 * z * cc};
+    const PetscReal sl[3] = {E2 * (e[0] + mat.nu * e[1]), E2 * (e[1] + mat.nu * e[0]), E2 * 0.5 * (1 - mat.nu) * e[2]};
+    const PetscReal Sl[3][3] = {{sl[0], sl[2], 0}, {sl[2], sl[1], 0}, {0, 0, 0}};
+    PetscReal       G[3][3];
+    for (PetscInt i = 0; i < 3; i++)
+      for (PetscInt j = 0; j < 3; j++) {
+        G[i][j] = 0.0;
+        for (PetscInt m = 0; m < 3; m++)
+          for (PetscInt n = 0; n < 3; n++) G[i][j] += R[m][i] * Sl[m][n] * R[n][j];
+        smax = PetscMax(smax, PetscAbsReal(G[i][j]));
+      }
+    for (PetscInt n = 0; n < nen; n++) {
+      const PetscReal *Sg = &S[(n * 3 + f) * 6], ref[6] = {G[0][0], G[1][1], G[2][2], G[0][1], G[1][2], G[2][0]};
+      for (PetscInt k = 0; k < 6; k++) err = PetscMax(err, PetscAbsReal(Sg[k] - ref[k]));
+    }
+  }
+  CHECK(err <= 1e-10 * smax, "%s shell: constant membrane strain and curvature: max |sigma - exact| = %g (max |sigma| %g)", CmsElemTypeNames[type], (double)err, (double)smax);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 static PetscErrorCode ErrorPaths(void)
 {
   PetscReal      x[3 * NEN] = {0}, G[NEN * NEN * 3];
@@ -172,6 +232,8 @@ int main(int argc, char **argv)
   PetscCall(QuadraticField(CMS_ELEM_TET10, &seed));
   PetscCall(QuadraticField(CMS_ELEM_HEX20, &seed));
   PetscCall(HookeVonMises());
+  PetscCall(ShellPatch(CMS_ELEM_TRI3));
+  PetscCall(ShellPatch(CMS_ELEM_QUAD4));
   PetscCall(ErrorPaths());
   PetscCall(PetscPrintf(PETSC_COMM_SELF, "%s: %d failure(s)\n", nfail ? "FAILED" : "passed", nfail));
   PetscCall(PetscFinalize());

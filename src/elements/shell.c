@@ -579,3 +579,67 @@ PetscErrorCode CmsElemShellFrame(CmsElemType type, const PetscReal x[], PetscRea
   if (warp) *warp = g.warp;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
+
+PetscErrorCode CmsElemShellNodalStress(CmsElemType type, const PetscReal x[], const CmsMaterial *mat, const CmsShellSection *sec, const PetscReal u[], PetscReal S[])
+{
+  static const PetscReal ref_tri[3][2] = {{0, 0}, {1, 0}, {0, 1}}, ref_quad[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+  ShellGeom              g;
+  PetscReal              ql[MAXD], C[3][3], Bb[3][MAXD];
+  ShellPoint             p;
+
+  PetscFunctionBeginUser;
+  PetscCall(CheckInput(type, mat, sec));
+  PetscCall(ShellGeometry(type, x, &g));
+  /* local DOFs of every node (rigid links of a warped quad included) */
+  for (PetscInt a = 0; a < g.nen; a++) {
+    PetscReal T[6][6];
+    NodeTransform(&g, a, T);
+    for (PetscInt i = 0; i < 6; i++) {
+      ql[6 * a + i] = 0.0;
+      for (PetscInt j = 0; j < 6; j++) ql[6 * a + i] += T[i][j] * u[6 * a + j];
+    }
+  }
+  PlaneStress(mat, 1.0, C);
+  for (PetscInt a = 0; a < g.nen; a++) {
+    const PetscReal *xi = g.nen == 3 ? ref_tri[a] : ref_quad[a];
+    PetscReal        e[3] = {0, 0, 0}, k[3] = {0, 0, 0};
+
+    ShellShape(&g, xi[0], xi[1], &p);
+    /* membrane strain of the (bi)linear interpolation of the in-plane translations */
+    for (PetscInt b = 0; b < g.nen; b++) {
+      e[0] += p.Nx[b] * ql[6 * b];
+      e[1] += p.Ny[b] * ql[6 * b + 1];
+      e[2] += p.Ny[b] * ql[6 * b] + p.Nx[b] * ql[6 * b + 1];
+    }
+    /* curvature of the discrete Kirchhoff rotations (u = z beta through the thickness) */
+    BendingB(&g, &p, Bb);
+    for (PetscInt r = 0; r < 3; r++)
+      for (PetscInt c = 0; c < 6 * g.nen; c++) k[r] += Bb[r][c] * ql[c];
+    for (PetscInt f = 0; f < 3; f++) { /* bottom, mid, top: z = -t/2, 0, t/2 along n */
+      const PetscReal z = 0.5 * (f - 1) * sec->t;
+      PetscReal       s[3], Sl[3][3] = {{0}}, *Sg = &S[(a * 3 + f) * 6];
+
+      for (PetscInt r = 0; r < 3; r++) s[r] = C[r][0] * (e[0] + z * k[0]) + C[r][1] * (e[1] + z * k[1]) + C[r][2] * (e[2] + z * k[2]);
+      Sl[0][0] = s[0];
+      Sl[1][1] = s[1];
+      Sl[0][1] = Sl[1][0] = s[2];
+      /* global tensor R^T Sl R (R: rows the local axes) */
+      {
+        PetscReal G[3][3];
+        for (PetscInt i = 0; i < 3; i++)
+          for (PetscInt j = 0; j < 3; j++) {
+            G[i][j] = 0.0;
+            for (PetscInt m = 0; m < 2; m++)
+              for (PetscInt n = 0; n < 2; n++) G[i][j] += g.R[m][i] * Sl[m][n] * g.R[n][j];
+          }
+        Sg[0] = G[0][0];
+        Sg[1] = G[1][1];
+        Sg[2] = G[2][2];
+        Sg[3] = G[0][1];
+        Sg[4] = G[1][2];
+        Sg[5] = G[2][0];
+      }
+    }
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
