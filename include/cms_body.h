@@ -60,8 +60,14 @@ typedef struct {
   const PetscInt  *modes;          /* [nm] their final mode numbers (0-based rows of /modes) */
   PetscInt         nkeep;          /* this rank's written nodes */
   const PetscReal *sigma, *eps;    /* [nm][nkeep][6], NaN at a node without solid element */
-  const PetscReal *vm;             /* [nm][nkeep] von Mises equivalent of sigma (with stress) */
+  const PetscReal *vm;             /* [nm][nkeep] von Mises equivalent of sigma (with stress); at a node of
+                                      shells only, the larger of the shells' bottom and top values */
   const PetscInt  *nelem;          /* [nkeep] solid elements averaged at the node */
+  /* shells (with stress, in a model with shells): bottom (z = -t/2 along the element normal),
+     mid-surface and top fibre stresses, global tensors, averaged over the shells at the node */
+  PetscBool        shells;
+  const PetscReal *shell;          /* [3][nm][nkeep][6] bottom, mid, top; NaN at a node of no shell */
+  const PetscInt  *nshell;         /* [nkeep] shell elements averaged at the node */
   /* beams (with stress): the section forces N, Vy, Vz, T, My, Mz (element axes) at every beam end
      whose node is written, one row per (element, end), not averaged */
   PetscInt         nbrows, nbrows_global, brow_start; /* this rank's rows, all rows, its first */

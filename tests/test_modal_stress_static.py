@@ -8,7 +8,8 @@ model's static solution. Full model: K from -write_matrices solved densely here;
 an independent recovery (tests/modal_stress_common.py: shape functions written from the textbook
 formulas, gradients at the nodes, node means). Both the raw basis (-cms_orthonormalize 0:
 q_b = Khat_bb^-1 f_b, normal-mode coordinates 0) and the orthonormal basis (q = Phi^T f / lambda).
-Beams: the section forces of a cantilever beam under a tip load against statics."""
+Beams: the section forces of a cantilever beam under a tip load against statics; shells: the
+fibre stresses of a cantilever plate strip under tip loads against beam theory."""
 import flexcms_run as fr  # first: it switches to an interpreter with h5py/numpy if needed
 import numpy as np
 from modal_stress_common import Hex20Mesh
@@ -62,6 +63,7 @@ def main():
         c.less(f"{name}: strain: max |sum_k eps_k q_k - eps_full| / max |eps_full|", fr.rel_diff(eps_full[idx], eps), TOL)
         c.true(f"{name}: the load stresses the part", np.max(abs(sig_full)) > 1e3, f"max |sigma| = {np.max(abs(sig_full)):.3e}")
     beams(c, args)
+    shells(c, args)
     c.finish()
 
 
@@ -96,6 +98,46 @@ def beams(c, args):
     c.equal("beams: two rows per element (every end written)", len(x), 2 * 40)
     c.less("beams: section forces sum_k F_k q_k vs statics (N, Vy, Vz, T, My, Mz at every end)", fr.rel_diff(exact, F), TOL, "statically determinate cantilever, CB statics exact")
     c.true("beams: no solid stress at beam nodes (NaN)", np.isnan(res["/modes/stress"]).all())
+
+
+def shells(c, args):
+    """A cantilever plate strip (plate_strip_shell: 1 x 0.1, t = 0.01, 40 x 4 quad4 shells),
+    clamped at x = 0, the tip edge the interface, loaded at the tip by a force spread over the
+    tip edge (edge-consistent weights): statics by beam theory away from the root (its clamp
+    restrains the Poisson contraction) and the tip (the load's spread).
+    Axial force P: sigma_xx = P / (b t) on both fibres and the mid-surface. Transverse force F (z):
+    sigma_xx = -/+ 6 F (L - x) / (b t^2) on the top / bottom fibres (the top on the +z side, the
+    normal of the counter-clockwise node order; free long edges, anticlastic curvature free),
+    zero on the mid-surface."""
+    L, b, t = 1.0, 0.1, 0.01
+    res = fr.run(["-mesh", fr.mesh("plate_strip_shell"), *fr.material(E, NU, RHO), "-shells", "strip", "-shell_strip_t", t,
+                  "-fix", "root", "-interface", "tip", "-cms_method", "cb", "-cms_nmodes", 6, "-output_stress"], ranks=args.np)
+    xyz = res["/mesh/coordinates"]
+    ids = res["/mesh/node_ids"]
+    pos = {n: k for k, n in enumerate(ids)}
+    tipn = ids[np.isclose(xyz[:, 0], L)]
+    ys = np.sort(xyz[np.isclose(xyz[:, 0], L), 1])
+    w = {n: (0.5 if np.isclose(xyz[pos[n], 1], ys[0]) or np.isclose(xyz[pos[n], 1], ys[-1]) else 1.0) / (len(ys) - 1) for n in tipn}
+    S = res["/modes/shapes"]
+    lam = res["/modes/eigenvalue"]
+    bot, mid, top = (res[f"/modes/shell_stress_{f}"] for f in ("bottom", "mid", "top"))
+    x = xyz[:, 0]
+    away = (x > 0.2 * L) & (x < 0.8 * L)
+    for name, comp, P in (("axial force", 0, 250.0), ("transverse force", 2, 3.0)):
+        fd = np.array([P * w[n] if (n in w and k == comp) else 0.0 for n, k in zip(res["/dofs/node"], res["/dofs/component"])])
+        q = (S @ fd) / lam
+        sb, sm, st = (np.einsum("k,knc->nc", q, a) for a in (bot, mid, top))
+        if comp == 0:
+            exact = P / (b * t)
+            for fib, v in (("bottom", sb), ("mid", sm), ("top", st)):
+                c.less(f"shells, {name}: {fib} sigma_xx vs P/(b t), max rel. error (0.2 L < x < 0.8 L)", np.max(abs(v[away, 0] - exact)) / exact, 1e-3, "uniform tension (measured 1e-4)")
+        else:
+            exact = 6 * P * (L - x[away]) / (b * t**2)
+            c.less(f"shells, {name}: top sigma_xx vs -6 F (L - x)/(b t^2), max error / max (0.2 L < x < 0.8 L)", np.max(abs(st[away, 0] + exact)) / np.max(exact), 5e-3, "beam theory of the strip (measured 7e-4)")
+            c.less(f"shells, {name}: bottom sigma_xx vs +6 F (L - x)/(b t^2)", np.max(abs(sb[away, 0] - exact)) / np.max(exact), 5e-3)
+            c.less(f"shells, {name}: mid-surface |sigma| / max fibre stress", np.max(abs(sm[away])) / np.max(exact), 1e-6, "pure bending: round-off")
+        c.less(f"shells, {name}: zz, yz, zx components (plane stress in the z = 0 plane) / max", np.max(abs(np.concatenate([sb, sm, st])[:, [2, 4, 5]])) / np.max(abs(np.concatenate([sb, st]))), 1e-12)
+    c.true("shells: every node averaged over its shells, no solid stress", np.all(res["/modes/shell_stress_elements"] > 0) and np.isnan(res["/modes/stress"]).all())
 
 
 if __name__ == "__main__":

@@ -4,7 +4,9 @@
    the element's nodes is eps = B(xi_a) u_e with u_e the mode's displacement of the element's
    nodes (src/elements/stress.c), the stress sig = D eps with the element's material; each node
    gets the plain average over the solid elements that share it, whatever their materials (at a
-   material interface the average of both sides). The map u -> sig is linear, so the values of
+   material interface the average of both sides). Shells: the bottom, mid-surface and top fibre
+   stresses, global tensors, averaged over the shells at the node; beams: the section forces at
+   the element ends, not averaged. The map u -> sig is linear, so the values of
    the final modes superpose with the modal coordinates of the displacement:
    sig(t) = sum_k sig_k q_k(t). docs/theory/stresses.md has the theory.
 
@@ -74,6 +76,8 @@ PetscErrorCode CmsBodyStressReset(CmsBody body)
   PetscCall(PetscFree(body->st_eps));
   PetscCall(PetscFree(body->st_vm));
   PetscCall(PetscFree(body->st_beam));
+  PetscCall(PetscFree(body->st_shell));
+  PetscCall(PetscFree(body->st_nshell));
   PetscCall(PetscFree3(body->st_beam_elem, body->st_beam_node, body->st_beam_end));
   PetscCall(PetscMemzero(&body->st, sizeof(body->st)));
   PetscFunctionReturn(0);
@@ -84,10 +88,15 @@ static PetscBool IsSolid(CmsElemType t)
   return (PetscBool)(t >= CMS_ELEM_TET4 && t <= CMS_ELEM_WEDGE6);
 }
 
-/* The elements whose values are recovered: solids, and beams for their section forces. */
+static PetscBool IsShell(CmsElemType t)
+{
+  return (PetscBool)(t == CMS_ELEM_TRI3 || t == CMS_ELEM_QUAD4);
+}
+
+/* The elements whose values are recovered: solids, shells, and beams for their section forces. */
 static PetscBool IsRecovered(CmsElemType t)
 {
-  return (PetscBool)(IsSolid(t) || t == CMS_ELEM_BEAM2);
+  return (PetscBool)(IsSolid(t) || IsShell(t) || t == CMS_ELEM_BEAM2);
 }
 
 /* Kernel components per node of element e: 3 (solid) or 6 (beam). */
@@ -268,7 +277,8 @@ PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction
   CmsBodyStresses      *st = &body->st;
   CmsBodyModel          bm;
   CmsReductionModes     md;
-  PetscInt              nm = 0, *modes, nneed = 0, *need = NULL, ntouch = 0, *touch, unit, nsolid = 0, nsolid_g;
+  PetscInt              nm = 0, *modes, nneed = 0, *need = NULL, ntouch = 0, *touch, unit, off_sh, nsolid = 0, nsolid_g;
+  PetscBool             shells;
   PetscReal            *U, *leaf, *root;
   PetscSF               sf;
   PetscLayout           layout;
@@ -285,21 +295,24 @@ PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction
   PetscCall(PetscMalloc1(PetscMax(md.nf, 1), &modes));
   for (PetscInt j = 0; j < md.nf; j++)
     if (!o->enabled_only || md.enabled[j]) modes[nm++] = j;
-  /* per mode: 6 stress and 6 strain sums; then the element count of the node */
-  unit = 12 * nm + 1;
+  /* per mode: 6 stress and 6 strain sums; then the element count of the node; with shells per
+     mode 3 x 6 fibre stress sums and their element count */
+  shells = (PetscBool)(o->stress && bm.el.nshells_global > 0);
+  off_sh = 12 * nm + 1;
+  unit   = off_sh + (shells ? 18 * nm + 1 : 0);
 
   /* the global nodes of the local solid elements: the leaves of the reduction */
   for (PetscInt e = 0; e < bm.el.n; e++)
-    if (IsSolid(bm.el.type[e])) ntouch += bm.el.ptr[e + 1] - bm.el.ptr[e], nsolid++;
+    if (IsSolid(bm.el.type[e]) || (shells && IsShell(bm.el.type[e]))) ntouch += bm.el.ptr[e + 1] - bm.el.ptr[e], nsolid++;
     else if (bm.el.type[e] == CMS_ELEM_BEAM2 && o->stress) nsolid++; /* beams give section forces */
   PetscCall(PetscMalloc1(PetscMax(ntouch, 1), &touch));
   ntouch = 0;
   for (PetscInt e = 0; e < bm.el.n; e++)
-    if (IsSolid(bm.el.type[e]))
+    if (IsSolid(bm.el.type[e]) || (shells && IsShell(bm.el.type[e])))
       for (PetscInt k = bm.el.ptr[e]; k < bm.el.ptr[e + 1]; k++) touch[ntouch++] = bm.el.node[k];
   PetscCall(PetscSortRemoveDupsInt(&ntouch, touch));
   PetscCallMPI(MPIU_Allreduce(&nsolid, &nsolid_g, 1, MPIU_INT, MPI_SUM, body->comm));
-  if (!nsolid_g) PetscCall(PetscPrintf(body->comm, "flexcms: warning: %s: the model has no solid elements%s; the stresses and strains are those of solid elements only (NaN at every node)\n", o->stress ? "-output_stress" : "-output_strain", o->stress ? " nor beams" : ""));
+  if (!nsolid_g) PetscCall(PetscPrintf(body->comm, "flexcms: warning: %s: the model has no solid elements%s; the stresses and strains are those of solid elements (shells and beams with -output_stress only): NaN at every node\n", o->stress ? "-output_stress" : "-output_strain", o->stress ? ", shells or beams" : ""));
 
   PetscCall(NeededEquations(&bm, &nneed, &need));
   PetscCall(GatherRows(md.Phi, nneed, need, nm, modes, &U));
@@ -312,6 +325,26 @@ PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction
     for (PetscInt e = 0; e < bm.el.n; e++) {
       const CmsMaterial *mat;
       PetscInt           nen = bm.el.ptr[e + 1] - bm.el.ptr[e];
+      if (shells && IsShell(bm.el.type[e])) {
+        const CmsShellGroup *sg = &bm.parts.shell[bm.el.prop[e]];
+        ElementDisplacements(&bm, e, nm, nneed, need, U, ue);
+        for (PetscInt j = 0; j < nm; j++) {
+          PetscReal S[4 * 3 * 6];
+          PetscCall(CmsElemShellNodalStress(bm.el.type[e], &bm.el.x[3 * bm.el.ptr[e]], &bm.parts.mat[sg->mat], &sg->sec, &ue[j * 6 * nen], S));
+          for (PetscInt a = 0; a < nen; a++) {
+            PetscInt s;
+            (void)PetscFindInt(bm.el.node[bm.el.ptr[e] + a], ntouch, touch, &s);
+            for (PetscInt f = 0; f < 3; f++)
+              for (PetscInt c = 0; c < 6; c++) leaf[s * unit + off_sh + 18 * j + 6 * f + c] += S[(a * 3 + f) * 6 + c];
+          }
+        }
+        for (PetscInt a = 0; a < nen; a++) {
+          PetscInt s;
+          (void)PetscFindInt(bm.el.node[bm.el.ptr[e] + a], ntouch, touch, &s);
+          leaf[s * unit + off_sh + 18 * nm] += 1.0;
+        }
+        continue;
+      }
       if (!IsSolid(bm.el.type[e])) continue;
       mat = &bm.parts.mat[bm.el.prop[e]];
       PetscCall(CmsElemSolidNodalGradients(bm.el.type[e], &bm.el.x[3 * bm.el.ptr[e]], G));
@@ -365,6 +398,10 @@ PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction
       PetscCall(PetscMalloc1(PetscMax(nm * nk, 1), &body->st_vm));
     }
     if (o->strain) PetscCall(PetscMalloc1(PetscMax(nm * nk * 6, 1), &body->st_eps));
+    if (shells) {
+      PetscCall(PetscMalloc1(PetscMax(3 * nm * nk * 6, 1), &body->st_shell));
+      PetscCall(PetscMalloc1(PetscMax(nk, 1), &body->st_nshell));
+    }
     for (PetscInt i = 0; i < nk; i++) {
       const PetscReal *r   = &root[body->nodes.keep[i] * unit];
       PetscReal        cnt = r[12 * nm], w = cnt > 0 ? 1.0 / cnt : PETSC_MAX_REAL;
@@ -377,6 +414,15 @@ PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction
         }
       if (o->stress)
         for (PetscInt j = 0; j < nm; j++) body->st_vm[j * nk + i] = cnt > 0 ? CmsElemVonMises(&body->st_sigma[(j * nk + i) * 6]) : NAN;
+      if (shells) {
+        PetscReal cs = r[off_sh + 18 * nm];
+        body->st_nshell[i] = (PetscInt)cs;
+        for (PetscInt j = 0; j < nm; j++)
+          for (PetscInt f = 0; f < 3; f++)
+            for (PetscInt c = 0; c < 6; c++) body->st_shell[((f * nm + j) * nk + i) * 6 + c] = cs > 0 ? r[off_sh + 18 * j + 6 * f + c] / cs : NAN;
+        if (cnt == 0 && cs > 0) /* a node of shells only: the larger of the bottom and top von Mises */
+          for (PetscInt j = 0; j < nm; j++) body->st_vm[j * nk + i] = PetscMax(CmsElemVonMises(&body->st_shell[((0 * nm + j) * nk + i) * 6]), CmsElemVonMises(&body->st_shell[((2 * nm + j) * nk + i) * 6]));
+      }
     }
   }
   PetscCall(PetscFree(root));
@@ -392,6 +438,9 @@ PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction
   st->eps          = body->st_eps;
   st->vm           = body->st_vm;
   st->nelem        = body->st_nelem;
+  st->shells       = shells;
+  st->shell        = body->st_shell;
+  st->nshell       = body->st_nshell;
   PetscCall(PetscLogEventEnd(CMS_EVENT_STRESS, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }

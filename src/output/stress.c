@@ -33,6 +33,19 @@ PetscErrorCode CmsStressWrite(CmsH5 h5, const CmsWriter *W)
   PetscCall(CmsH5SetAttrString(h5, "/modes/stress_elements", "content", "solid elements averaged at the node of /mesh (0: no stress or strain at the node, NaN written)"));
   if (st->stress) PetscCall(WriteTensor(h5, W, "/modes/stress", st->sigma, "Cauchy stress per unit modal coordinate", "stress units of the material options (-material_E) per unit modal coordinate"));
   if (st->strain) PetscCall(WriteTensor(h5, W, "/modes/strain", st->eps, "small strain per unit modal coordinate, engineering shear strains gamma_ij = 2 eps_ij", "1 per unit modal coordinate"));
+  if (st->shells) { /* shells: fibre stresses */
+    static const char *const fibre[3] = {"bottom", "mid", "top"};
+    static const char *const where[3] = {"bottom fibre, z = -t/2 along the element normal", "mid-surface", "top fibre, z = +t/2 along the element normal"};
+    char                     name[64], what[160];
+    for (PetscInt f = 0; f < 3; f++) {
+      PetscCall(PetscSNPrintf(name, sizeof(name), "/modes/shell_stress_%s", fibre[f]));
+      PetscCall(PetscSNPrintf(what, sizeof(what), "plane-stress Cauchy stress of the shells per unit modal coordinate, %s", where[f]));
+      PetscCall(WriteTensor(h5, W, name, &st->shell[f * st->nm * nk * 6], what, "stress units of the material options (-material_E) per unit modal coordinate"));
+      PetscCall(CmsH5SetAttrString(h5, name, "averaging", "per node: the mean of the global tensors at the node of every shell element (tri3, quad4) that contains it; the element normal is the right-hand normal of its node order, so bottom and top mean the same side only where the shells are oriented alike; NaN at a node of no shell"));
+    }
+    PetscCall(CmsH5WriteInt(h5, "/modes/shell_stress_elements", 1, &W->sel.nkeep_global, &W->sel.keep_start, &nk, st->nshell));
+    PetscCall(CmsH5SetAttrString(h5, "/modes/shell_stress_elements", "content", "shell elements averaged at the node of /mesh (0: NaN written)"));
+  }
   if (st->stress && st->nbrows_global) { /* beams: section forces at the written ends */
     PetscInt g[3] = {st->nm, st->nbrows_global, 6}, s0[3] = {0, st->brow_start, 0}, c[3] = {st->nm, st->nbrows, 6};
     if (st->single) PetscCall(CmsH5WriteRealSingle(h5, "/modes/beam_forces", 3, g, s0, c, st->beam));
@@ -53,7 +66,7 @@ PetscErrorCode CmsStressWrite(CmsH5 h5, const CmsWriter *W)
       if (st->single) PetscCall(CmsH5WriteRealSingle(h5, name, 1, &W->sel.nkeep_global, &W->sel.keep_start, &nk, &st->vm[j * nk]));
       else PetscCall(CmsH5WriteReal(h5, name, 1, &W->sel.nkeep_global, &W->sel.keep_start, &nk, &st->vm[j * nk]));
     }
-    PetscCall(CmsH5SetAttrString(h5, "/modes/von_mises", "layout", "mode_NNN (NNN the mode number, from 1): [node of /mesh], the von Mises equivalent of /modes/stress (not superposable: compute it from the superposed tensor)"));
+    PetscCall(CmsH5SetAttrString(h5, "/modes/von_mises", "layout", "mode_NNN (NNN the mode number, from 1): [node of /mesh], the von Mises equivalent of /modes/stress, at a node of shells only the larger of the shells' bottom and top values (not superposable: compute it from the superposed tensor)"));
   }
   PetscFunctionReturn(0);
 }

@@ -40,7 +40,8 @@ struct _p_CmsBody {
   CmsBodyStressOptions st_opts;
   CmsBodyStresses      st;
   PetscInt            *st_modes, *st_nelem;
-  PetscReal           *st_sigma, *st_eps, *st_vm, *st_beam;
+  PetscReal           *st_sigma, *st_eps, *st_vm, *st_beam, *st_shell;
+  PetscInt            *st_nshell;
   PetscInt            *st_beam_elem, *st_beam_node, *st_beam_end;
   PetscReal        *I3, *I4, *I5, *I6, *I8, *I9;
 };
