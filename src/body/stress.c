@@ -168,13 +168,12 @@ static PetscErrorCode GatherRows(Mat Phi, PetscInt nneed, const PetscInt need[],
   PetscFunctionReturn(0);
 }
 
-/* The value of mode j of the equation eq (>= 0; else 0: a fixed DOF). */
-static inline PetscReal Row(PetscInt eq, PetscInt j, PetscInt nneed, const PetscInt need[], PetscInt nm, const PetscReal U[])
+/* The row of U of the equation eq (>= 0), or -1 (a fixed DOF: zero in every mode). */
+static inline PetscInt RowOf(PetscInt eq, PetscInt nneed, const PetscInt need[])
 {
-  PetscInt i;
-  if (eq < 0) return 0.0;
-  (void)PetscFindInt(eq, nneed, need, &i);
-  return U[i * nm + j];
+  PetscInt i = -1;
+  if (eq >= 0) (void)PetscFindInt(eq, nneed, need, &i);
+  return i;
 }
 
 /* ue[j][nc nen]: the displacements (and, nc = 6, rotations) of the element's nodes in mode j. */
@@ -185,16 +184,18 @@ static void ElementDisplacements(const CmsBodyModel *bm, PetscInt e, PetscInt nm
   for (PetscInt a = 0; a < nen; a++) {
     PetscInt q = bm->el.dep[bm->el.ptr[e] + a];
     for (PetscInt c = 0; c < nc; c++) {
-      PetscInt eq = bm->el.keq[bm->el.kptr[e] + nc * a + c];
-      for (PetscInt j = 0; j < nm; j++) ue[j * ld + nc * a + c] = Row(eq, j, nneed, need, nm, U);
+      PetscInt i = RowOf(bm->el.keq[bm->el.kptr[e] + nc * a + c], nneed, need);
+      for (PetscInt j = 0; j < nm; j++) ue[j * ld + nc * a + c] = i >= 0 ? U[i * nm + j] : 0.0;
     }
     if (q >= 0) { /* u = u_s + theta_s x (x_a - x_s), theta = theta_s */
       const CmsSpider *sp = &bm->parts.spider[q];
       const PetscReal *xa = &bm->el.x[3 * (bm->el.ptr[e] + a)];
       const PetscReal  r[3] = {xa[0] - sp->x[0], xa[1] - sp->x[1], xa[2] - sp->x[2]};
+      PetscInt         is[6];
+      for (PetscInt c = 0; c < 6; c++) is[c] = RowOf(sp->eq[c], nneed, need);
       for (PetscInt j = 0; j < nm; j++) {
         PetscReal s[6];
-        for (PetscInt c = 0; c < 6; c++) s[c] = Row(sp->eq[c], j, nneed, need, nm, U);
+        for (PetscInt c = 0; c < 6; c++) s[c] = is[c] >= 0 ? U[is[c] * nm + j] : 0.0;
         ue[j * ld + nc * a + 0] = s[0] + s[4] * r[2] - s[5] * r[1];
         ue[j * ld + nc * a + 1] = s[1] + s[5] * r[0] - s[3] * r[2];
         ue[j * ld + nc * a + 2] = s[2] + s[3] * r[1] - s[4] * r[0];
