@@ -43,6 +43,10 @@ def one_run(runner, msh, args, label, extra, r):
     s["wall"] = wall
     s["size_mb"] = os.path.getsize(out) / 1e6
     s["stress_s"] = sum(v for k, v in perf.logged_events(log, ["CmsStress"]).items())
+    import h5py
+    with h5py.File(out) as f:
+        s["final_modes"] = int(f["/modes/frequency"].shape[0])
+        s["dof_free"] = int((f["/dofs/equation"][()] >= 0).sum())
     os.remove(out)
     os.remove(log)
     methods.log(f"  round {r + 1}, {label}: wall {wall:.2f} s, write {s.get('stages', {}).get('write', 0):.2f} s, "
@@ -61,7 +65,8 @@ def table(meta, res):
     head = (f"{meta['mesh']}, {meta.get('dof_free', '?')} free DOF, Craig-Bampton, 12 boundary DOF (2 RBE2 spiders), 20 fixed-boundary modes "
             f"({meta.get('final_modes', '?')} final modes, every one with stresses), orthonormalized, HDF5, all nodes written; {meta['np']} ranks, "
             f"1 BLAS thread per rank; medians of {meta['repeats']} rounds (one run of each variant per round); load average "
-            f"{meta['load_before']:.1f} before, {meta['load_after']:.1f} after\n\n")
+            f"{meta['load_before']:.1f} before, {meta['load_after']:.1f} after. The wall times of a loaded machine vary by seconds "
+            f"between runs; the write stage and the recovery's own event are the figures of the cost\n\n")
     return head + "\n".join(rows) + "\n"
 
 
