@@ -12,9 +12,12 @@ stress recovery), raw basis (-cms_orthonormalize 0), -output_stress -output_stra
     row of the full run; -output_stress_precision single: float32 datasets equal to the double
     ones rounded;
   - the XDMF sidecar names one von Mises attribute per mode with stresses, each a dataset of the
-    file; the MBDyn export is the same file with and without stresses (numbers to 1e-9);
+    file, read by ParaView's two XDMF readers (pvpython); the MBDyn export is the same file with and without stresses (numbers to 1e-9);
+  - the shell fibre stresses (plate_strip_shell) on 1, 2 and 3 ranks, constraint modes, 1e-10;
   - the sums: sigma = D eps per node for a single material (the mean commutes with Hooke's law)."""
+import json
 import os
+import shutil
 import subprocess
 import tempfile
 
@@ -80,6 +83,23 @@ def ranks(c):
     c.true("NaN exactly at the spider nodes (no solid element), every other node averaged", np.array_equal(nan, spider) and np.array_equal(ref["/modes/stress_elements"] == 0, spider), f"{spider.sum()} spider nodes")
 
 
+def shell_ranks(c):
+    """The plate strip of shells (raw Craig-Bampton basis): the fibre stresses of the constraint
+    modes on 1, 2 and 3 ranks."""
+    strip = ["-mesh", fr.mesh("plate_strip_shell"), *fr.material(E, NU, RHO), "-shells", "strip", "-shell_strip_t", 0.01,
+             "-fix", "root", "-interface", "tip", "-cms_method", "cb", "-cms_nmodes", 4, "-cms_orthonormalize", 0, "-output_stress"]
+    runs = {np_: fr.run(strip, ranks=np_) for np_ in (1, 2, 3)}
+    ref = runs[1]
+    cref, nb = columns(ref)
+    for np_ in (2, 3):
+        cols, _ = columns(runs[np_])
+        for fib in ("bottom", "mid", "top"):
+            a, _ = by_node(ref, f"/modes/shell_stress_{fib}")
+            b, _ = by_node(runs[np_], f"/modes/shell_stress_{fib}")
+            d = max(rel_diff(a[i], b[j]) for i, j in zip(cref[:nb], cols[:nb]))
+            c.less(f"shells, {np_} vs 1 rank: {fib} fibre stresses of the constraint modes", d, TOL)
+
+
 def selections(c):
     # the interface nodes themselves (no spider): -output_nodes end_b writes end_b and end_a
     faces = [a for a in BAR if a != "-spider" and a != "end_a,end_b"] + ["-interface", "end_a,end_b"]
@@ -112,6 +132,17 @@ def selections(c):
         s = full["/modes/stress"][k]
         ref = np.sqrt(0.5 * ((s[:, 0] - s[:, 1]) ** 2 + (s[:, 1] - s[:, 2]) ** 2 + (s[:, 2] - s[:, 0]) ** 2) + 3 * (s[:, 3:] ** 2).sum(1))
         c.less(f"von Mises of mode {k + 1} (elastic) from its tensor", rel_diff(ref, vm), 1e-6)
+    # ParaView's own XDMF readers show the von Mises arrays (single precision: Precision 4)
+    pv = shutil.which("pvpython")
+    c.true("ParaView's pvpython available (bash scripts/setup.sh installs python3-paraview)", pv is not None)
+    if pv:
+        p = subprocess.run([pv, os.path.join(os.path.dirname(os.path.abspath(__file__)), "pv_read_von_mises.py"), os.path.join(tmp, "single.xmf"), out],
+                           capture_output=True, text=True, timeout=300)
+        line = [ln for ln in p.stdout.splitlines() if ln.startswith("PVJSON ")]
+        c.true(f"pvpython read the .xmf (exit {p.returncode})", p.returncode == 0 and len(line) == 1, (p.stderr.strip().splitlines() or [""])[-1])
+        if line:
+            for reader, v in json.loads(line[0][7:]).items():
+                c.true(f"ParaView {reader}: every von Mises node array, equal to the file's", v["arrays"] == v["expected"] > 0 and v["err"] <= 1e-6, f"{v['arrays']} of {v['expected']}, max rel. diff {v['err']:.1e}")
     mb = {}
     for flag in ((), ("-output_stress",)):
         d = tempfile.mkdtemp(prefix="flexcms_stress_")
@@ -134,6 +165,7 @@ def main():
     args = fr.parse_args()
     c = fr.Checks("modal stresses: rank counts, node subsets, enabled modes, precision, exports")
     ranks(c)
+    shell_ranks(c)
     selections(c)
     c.finish()
 
