@@ -56,6 +56,8 @@ typedef struct {
   PetscBool        stress, strain; /* computed */
   PetscBool        single;         /* -output_stress_precision single: written as float32 */
   PetscBool        enabled_only;   /* -output_stress_modes enabled */
+  PetscInt         ncomp;          /* -output_stress_components: the tensor components written (the arrays hold all 6) */
+  const PetscInt  *comp;           /* [ncomp] their indices in xx yy zz xy yz zx */
   PetscInt         nm;             /* modes with stresses */
   const PetscInt  *modes;          /* [nm] their final mode numbers (0-based rows of /modes) */
   PetscInt         nkeep;          /* this rank's written nodes */
@@ -74,6 +76,8 @@ typedef struct {
   const PetscReal *beam;           /* [nm][nbrows][6] */
   const PetscInt  *beam_elem, *beam_node, *beam_end; /* [nbrows] element id, node id, end (0, 1) */
 } CmsBodyStresses;
+
+extern const char *const CmsStressComponentNames[6]; /* "xx", "yy", "zz", "xy", "yz", "zx" */
 
 PetscErrorCode CmsBodyCreate(MPI_Comm comm, CmsBody *body);
 PetscErrorCode CmsBodySetFromOptions(CmsBody body);

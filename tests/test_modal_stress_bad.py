@@ -17,6 +17,9 @@ CASES = [
     ("unknown precision", BASE + ["-output_stress", "-output_stress_precision", "half"], "-output_stress_precision"),
     ("mode selection without stresses", BASE + ["-output_stress_modes", "enabled"], "give -output_stress or -output_strain"),
     ("precision without stresses", BASE + ["-output_stress_precision", "single"], "give -output_stress or -output_strain"),
+    ("unknown component", BASE + ["-output_stress", "-output_stress_components", "xx,xz"], 'unknown component "xz"'),
+    ("component twice", BASE + ["-output_strain", "-output_stress_components", "xx,yy,xx"], "component xx given twice"),
+    ("components without stresses", BASE + ["-output_stress_components", "xx"], "give -output_stress or -output_strain"),
     ("not a boolean", BASE + ["-output_stress", "maybe"], "-output_stress"),
     # K, M and the map of the good run (-write_matrices): the check comes before K and M are read
     ("a model from matrices", ["-matrices", "{tmp}/m/K.petsc,{tmp}/m/M.petsc", "-matrices_dofmap", "{tmp}/m/dofmap.csv",

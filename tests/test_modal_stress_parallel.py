@@ -8,6 +8,7 @@ stress recovery), raw basis (-cms_orthonormalize 0), -output_stress -output_stra
   - NaN exactly at the spider nodes (no solid element);
   - -output_nodes end_b (the face nodes as the interface): the written values are those of the
     full run at those nodes (to 1e-10: two runs differ by the factorization's rounding);
+  - -output_stress_components zz,xy: those components only, the von Mises of the whole tensor;
   - -output_stress_modes enabled (orthonormal basis): only the enabled modes, each equal to its
     row of the full run; -output_stress_precision single: float32 datasets equal to the double
     ones rounded;
@@ -115,6 +116,10 @@ def selections(c):
     enabled = np.nonzero(en["/modes/enabled"])[0]
     c.true("-output_stress_modes enabled: the enabled modes only", np.array_equal(en["/modes/stress_modes"], enabled) and len(enabled) < len(en["/modes/enabled"]), f"{len(enabled)} of {len(en['/modes/enabled'])}")
     c.less("-output_stress_modes enabled: rows equal to the full run's", rel_diff(full["/modes/stress"][enabled], en["/modes/stress"]), TOL)
+    sel = fr.run(BAR + ["-output_stress", "-output_strain", "-output_stress_components", "zz,xy"], ranks=2)
+    c.true("-output_stress_components zz,xy: two components, named", sel["/modes/stress"].shape[2] == 2 and sel.attrs["/modes/stress"]["components"] == "zz,xy")
+    c.less("-output_stress_components zz,xy: the full run's zz and xy", rel_diff(full["/modes/stress"][..., [2, 3]], sel["/modes/stress"]), TOL)
+    c.less("-output_stress_components zz,xy: von Mises still of the whole tensor", rel_diff(full["/modes/von_mises/mode_007"], sel["/modes/von_mises/mode_007"]), TOL)
     tmp = tempfile.mkdtemp(prefix="flexcms_stress_")
     out = os.path.join(tmp, "single.h5")
     cmd = [os.environ.get("MPIEXEC", "mpiexec"), "--oversubscribe", "-n", "2", fr.executable()] + [str(a) for a in BAR] + ["-output_stress", "-output_strain", "-output_stress_precision", "single", "-output_xdmf", "-output", out, "-cms_summary", "0", "-cms_progress", "0"]

@@ -16,17 +16,44 @@
    zero; the nodes eliminated by an RBE2 spider move rigidly with it, u = u_s + theta_s x r. */
 #include "flexcms/private/bodyimpl.h"
 #include <petscsf.h>
+#include <string.h>
 
 static PetscLogEvent CMS_EVENT_STRESS = 0;
 
 static const char *const modes_names[]     = {"all", "enabled"};
 static const char *const precision_names[] = {"double", "single"};
+const char *const        CmsStressComponentNames[6] = {"xx", "yy", "zz", "xy", "yz", "zx"};
+
+/* -output_stress_components: a comma-separated list of distinct tensor components. */
+static PetscErrorCode ParseComponents(MPI_Comm comm, const char list[], CmsBodyStressOptions *o)
+{
+  char   buf[256], *save = NULL;
+  size_t len;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscStrncpy(buf, list, sizeof(buf)));
+  o->ncomp = 0;
+  for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+    PetscInt k;
+    while (*tok == ' ') tok++;
+    len = strlen(tok);
+    while (len && tok[len - 1] == ' ') tok[--len] = 0;
+    for (k = 0; k < 6; k++)
+      if (!strcmp(tok, CmsStressComponentNames[k])) break;
+    PetscCheck(k < 6, comm, PETSC_ERR_USER_INPUT, "-output_stress_components %s: unknown component \"%s\"; give a list of xx, yy, zz, xy, yz, zx", list, tok);
+    for (PetscInt m = 0; m < o->ncomp; m++) PetscCheck(o->comp[m] != k, comm, PETSC_ERR_USER_INPUT, "-output_stress_components %s: component %s given twice", list, tok);
+    o->comp[o->ncomp++] = k;
+  }
+  PetscCheck(o->ncomp > 0, comm, PETSC_ERR_USER_INPUT, "-output_stress_components needs components: a list of xx, yy, zz, xy, yz, zx");
+  PetscFunctionReturn(0);
+}
 
 PetscErrorCode CmsBodyStressSetFromOptions(CmsBody body)
 {
   CmsBodyStressOptions *o = &body->st_opts;
   PetscInt              m = 0, p = 0;
-  PetscBool             mset, pset;
+  PetscBool             mset, pset, cset;
+  char                  comps[256] = "xx,yy,zz,xy,yz,zx";
 
   PetscFunctionBeginUser;
   PetscOptionsBegin(body->comm, NULL, "flexcms modal stresses and strains", NULL);
@@ -34,7 +61,10 @@ PetscErrorCode CmsBodyStressSetFromOptions(CmsBody body)
   PetscCall(PetscOptionsBool("-output_strain", "Write the strain tensor of every mode at the written nodes (/modes/strain; engineering shear strains)", NULL, o->strain, &o->strain, NULL));
   PetscCall(PetscOptionsEList("-output_stress_modes", "Modes with stresses and strains: all final modes or the enabled ones", NULL, modes_names, 2, modes_names[0], &m, &mset));
   PetscCall(PetscOptionsEList("-output_stress_precision", "Precision of the stress and strain datasets in the file", NULL, precision_names, 2, precision_names[0], &p, &pset));
+  PetscCall(PetscOptionsString("-output_stress_components", "Tensor components written in the stress and strain datasets, in this order: a list of xx,yy,zz,xy,yz,zx", NULL, comps, comps, sizeof(comps), &cset));
   PetscOptionsEnd();
+  PetscCall(ParseComponents(body->comm, comps, o));
+  PetscCheck(!cset || o->stress || o->strain, body->comm, PETSC_ERR_USER_INPUT, "-output_stress_components applies to the modal stresses and strains: give -output_stress or -output_strain too");
   o->enabled_only = (PetscBool)(m == 1);
   o->single       = (PetscBool)(p == 1);
   PetscCheck(!(mset || pset) || o->stress || o->strain, body->comm, PETSC_ERR_USER_INPUT, "%s applies to the modal stresses and strains: give -output_stress or -output_strain too", mset ? "-output_stress_modes" : "-output_stress_precision");
@@ -432,6 +462,8 @@ PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction
   st->strain       = o->strain;
   st->single       = o->single;
   st->enabled_only = o->enabled_only;
+  st->ncomp        = o->ncomp;
+  st->comp         = o->comp;
   st->nm           = nm;
   st->modes        = modes;
   st->nkeep        = body->nodes.nkeep;

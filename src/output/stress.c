@@ -2,16 +2,29 @@
    stresses and strains the body computed at the written nodes (schema in docs/user/output.md). */
 #include "outputimpl.h"
 
+/* A tensor dataset [nm][nodes][ncomp] of the selected components (-output_stress_components)
+   from v [nm][nkeep][6]. */
 static PetscErrorCode WriteTensor(CmsH5 h5, const CmsWriter *W, const char name[], const PetscReal v[], const char what[], const char units[])
 {
   const CmsBodyStresses *st = &W->stress;
-  PetscInt               g[3] = {st->nm, W->sel.nkeep_global, 6}, s[3] = {0, W->sel.keep_start, 0}, c[3] = {st->nm, st->nkeep, 6};
+  PetscInt               nc = st->ncomp, n = st->nm * st->nkeep;
+  PetscInt               g[3] = {st->nm, W->sel.nkeep_global, nc}, s[3] = {0, W->sel.keep_start, 0}, c[3] = {st->nm, st->nkeep, nc};
+  PetscReal             *buf;
+  char                   names[32] = "";
 
   PetscFunctionBeginUser;
-  if (st->single) PetscCall(CmsH5WriteRealSingle(h5, name, 3, g, s, c, v));
-  else PetscCall(CmsH5WriteReal(h5, name, 3, g, s, c, v));
-  PetscCall(CmsH5SetAttrString(h5, name, "layout", "[mode of /modes/stress_modes][node of /mesh][component]"));
-  PetscCall(CmsH5SetAttrString(h5, name, "components", "xx,yy,zz,xy,yz,zx"));
+  PetscCall(PetscMalloc1(PetscMax(n * nc, 1), &buf));
+  for (PetscInt i = 0; i < n; i++)
+    for (PetscInt k = 0; k < nc; k++) buf[i * nc + k] = v[i * 6 + st->comp[k]];
+  for (PetscInt k = 0; k < nc; k++) {
+    if (k) PetscCall(PetscStrlcat(names, ",", sizeof(names)));
+    PetscCall(PetscStrlcat(names, CmsStressComponentNames[st->comp[k]], sizeof(names)));
+  }
+  if (st->single) PetscCall(CmsH5WriteRealSingle(h5, name, 3, g, s, c, buf));
+  else PetscCall(CmsH5WriteReal(h5, name, 3, g, s, c, buf));
+  PetscCall(PetscFree(buf));
+  PetscCall(CmsH5SetAttrString(h5, name, "layout", "[mode of /modes/stress_modes][node of /mesh][component of the attribute components]"));
+  PetscCall(CmsH5SetAttrString(h5, name, "components", names));
   PetscCall(CmsH5SetAttrString(h5, name, "quantity", what));
   PetscCall(CmsH5SetAttrString(h5, name, "axes", "global"));
   PetscCall(CmsH5SetAttrString(h5, name, "units", units));

@@ -24,6 +24,7 @@ typedef struct {
 
 typedef struct {
   PetscBool stress, strain, enabled_only, single;
+  PetscInt  ncomp, comp[6]; /* -output_stress_components: the tensor components written, in this order */
 } CmsBodyStressOptions;
 
 struct _p_CmsBody {
