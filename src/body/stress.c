@@ -343,7 +343,7 @@ PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction
       for (PetscInt k = bm.el.ptr[e]; k < bm.el.ptr[e + 1]; k++) touch[ntouch++] = bm.el.node[k];
   PetscCall(PetscSortRemoveDupsInt(&ntouch, touch));
   PetscCallMPI(MPIU_Allreduce(&nsolid, &nsolid_g, 1, MPIU_INT, MPI_SUM, body->comm));
-  if (!nsolid_g) PetscCall(PetscPrintf(body->comm, "flexcms: warning: %s: the model has no solid elements%s; the stresses and strains are those of solid elements (shells and beams with -output_stress only): NaN at every node\n", o->stress ? "-output_stress" : "-output_strain", o->stress ? ", shells or beams" : ""));
+  if (!nsolid_g) PetscCall(PetscFPrintf(body->comm, PETSC_STDERR, "flexcms: warning: %s: the model has no solid elements%s; the stresses and strains are those of solid elements (shells and beams with -output_stress only): NaN at every node\n", o->stress ? "-output_stress" : "-output_strain", o->stress ? ", shells or beams" : ""));
 
   PetscCall(NeededEquations(&bm, &nneed, &need));
   PetscCall(GatherRows(md.Phi, nneed, need, nm, modes, &U));
