@@ -34,6 +34,9 @@ class Hex20Mesh:
         m = meshio.read(path)
         self.points = m.points
         self.cells = np.concatenate([c.data for c in m.cells if c.type == "hexahedron20"])
+        # the physical group of every element, by name
+        names = {int(v[0]): k for k, v in m.field_data.items() if int(v[1]) == 3}
+        self.group = np.concatenate([[names.get(int(t), "") for t in tags] for c, tags in zip(m.cells, m.cell_data["gmsh:physical"]) if c.type == "hexahedron20"])
         self.grads = []  # per element: G[a] = dN_b/dx at node a, (20, 20, 3)
         for cell in self.cells:
             X = self.points[cell]
@@ -49,12 +52,16 @@ class Hex20Mesh:
         assert np.allclose(self.points[idx], xyz, atol=1e-12), "node ids are not the point order of the file"
         return idx
 
-    def nodal_stress(self, u, E, nu):
+    def nodal_stress(self, u, E, nu, only=None):
         """u (npoints, 3) -> (stress, strain) node averages (npoints, 6): xx yy zz xy yz zx,
-        engineering shear strains."""
-        lam, mu = E * nu / ((1 + nu) * (1 - 2 * nu)), E / (2 * (1 + nu))
+        engineering shear strains. E, nu: numbers, or {group: value}; only: average over the
+        elements of this group alone."""
         sig, eps, cnt = np.zeros((len(u), 6)), np.zeros((len(u), 6)), np.zeros(len(u))
-        for cell, G in zip(self.cells, self.grads):
+        for cell, G, grp in zip(self.cells, self.grads, self.group):
+            if only is not None and grp != only:
+                continue
+            Ee, ne = (E[grp] if isinstance(E, dict) else E), (nu[grp] if isinstance(nu, dict) else nu)
+            lam, mu = Ee * ne / ((1 + ne) * (1 - 2 * ne)), Ee / (2 * (1 + ne))
             H = np.einsum("bi,abk->aik", u[cell], G)  # du_i/dx_k at each node a
             e = np.stack([H[:, 0, 0], H[:, 1, 1], H[:, 2, 2], H[:, 0, 1] + H[:, 1, 0], H[:, 1, 2] + H[:, 2, 1], H[:, 2, 0] + H[:, 0, 2]], axis=1)
             tr = e[:, :3].sum(1)

@@ -8,7 +8,7 @@ model's static solution. Full model: K from -write_matrices solved densely here;
 an independent recovery (tests/modal_stress_common.py: shape functions written from the textbook
 formulas, gradients at the nodes, node means). Both the raw basis (-cms_orthonormalize 0:
 q_b = Khat_bb^-1 f_b, normal-mode coordinates 0) and the orthonormal basis (q = Phi^T f / lambda).
-Beams: the section forces of a cantilever beam under a tip load against statics; shells: the
+Two materials: the same with the node mean across a material interface. Beams: the section forces of a cantilever beam under a tip load against statics; shells: the
 fibre stresses of a cantilever plate strip under tip loads against beam theory."""
 import flexcms_run as fr  # first: it switches to an interpreter with h5py/numpy if needed
 import numpy as np
@@ -62,9 +62,42 @@ def main():
         c.less(f"{name}: stress: max |sum_k sigma_k q_k - sigma_full| / max |sigma_full| (every node, component)", fr.rel_diff(sig_full[idx], sig), TOL, "Craig-Bampton statics exact, independent recovery")
         c.less(f"{name}: strain: max |sum_k eps_k q_k - eps_full| / max |eps_full|", fr.rel_diff(eps_full[idx], eps), TOL)
         c.true(f"{name}: the load stresses the part", np.max(abs(sig_full)) > 1e3, f"max |sigma| = {np.max(abs(sig_full)):.3e}")
+    materials(c, args)
     beams(c, args)
     shells(c, args)
     c.finish()
+
+
+def materials(c, args):
+    """Two materials (two_block_hex20: two blocks of 4 x 4 x 2 hex20, steel below, aluminium
+    above), clamped at z = 0, the face z = 1 the interface, random loads on it: the same static
+    exactness, the node values at the material interface being the mean over the elements of
+    both materials (the rule of the file); the per-material means differ there, which the
+    comparison would see."""
+    Em, num = {"lower": 2e11, "upper": 7e10}, {"lower": 0.3, "upper": 0.33}
+    mats = ["-material_lower_E", Em["lower"], "-material_lower_nu", num["lower"], "-material_upper_E", Em["upper"], "-material_upper_nu", num["upper"]]
+    res = fr.run(["-mesh", fr.mesh("two_block_hex20"), *fr.material(E, NU, RHO), *mats, "-fix", "zmin", "-interface", "zmax",
+                  "-cms_method", "cb", "-cms_nmodes", 6, "-output_stress"], ranks=args.np, matrices=True)
+    mesh = Hex20Mesh(fr.mesh("two_block_hex20"))
+    dm = res.dofmap
+    bnd = dm["boundary"] == 1
+    f = np.zeros(len(dm["equation"]))
+    f[bnd] = np.random.default_rng(31415).standard_normal(int(bnd.sum())) * 1e3
+    u = np.linalg.solve(res.K.dense(), f)
+    upts = np.zeros((len(mesh.points), 3))
+    upts[dm["node"] - 1, dm["component"]] = u
+    sig_full, _ = mesh.nodal_stress(upts, Em, num)
+    idx = mesh.node_index(res["/mesh/node_ids"], res["/mesh/coordinates"])
+    eq = res["/dofs/equation"]
+    fd = np.where(eq >= 0, f[np.maximum(eq, 0)], 0.0)
+    q = (res["/modes/shapes"] @ fd) / res["/modes/eigenvalue"]
+    sig = np.einsum("k,knc->nc", q, res["/modes/stress"])
+    c.less("two materials: max |sum_k sigma_k q_k - sigma_full| / max |sigma_full|", fr.rel_diff(sig_full[idx], sig), TOL, "node mean over both materials at their interface")
+    lo, _ = mesh.nodal_stress(upts, Em, num, only="lower")
+    up, _ = mesh.nodal_stress(upts, Em, num, only="upper")
+    iface = np.isclose(mesh.points[:, 2], 0.5)
+    c.greater("two materials: the per-material means at the interface differ (the rule matters)", np.max(abs(lo[iface] - up[iface])) / np.max(abs(sig_full)), 1e-3)
+    c.true("two materials: interface nodes averaged over the elements of both blocks", np.all(res["/modes/stress_elements"][np.isclose(res["/mesh/coordinates"][:, 2], 0.5)] >= 2))
 
 
 def beams(c, args):
