@@ -12,13 +12,18 @@
 
    Parallel: an element's nodes may be owned by other ranks, so the mode values of the element
    equations are gathered first (one VecScatter of the rows of Phi), the element contributions
-   summed onto the owners of the nodes (a PetscSF reduction) and averaged there. Fixed DOFs are
-   zero; the nodes eliminated by an RBE2 spider move rigidly with it, u = u_s + theta_s x r. */
+   summed onto the owners of the nodes (a PetscSF reduction, mode_block modes at a time) and
+   averaged there. Fixed DOFs are zero; the nodes eliminated by an RBE2 spider move rigidly with
+   it, u = u_s + theta_s x r. */
 #include "flexcms/private/bodyimpl.h"
 #include <petscsf.h>
 #include <string.h>
 
 static PetscLogEvent CMS_EVENT_STRESS = 0;
+
+/* Modes per pass of the node sums: their memory is (12 mode_block + 1) values per node the rank's
+   elements touch (30 more per node with shells), whatever the number of modes */
+static const PetscInt mode_block = 16;
 
 static const char *const modes_names[]     = {"all", "enabled"};
 static const char *const precision_names[] = {"double", "single"};
@@ -206,8 +211,9 @@ static inline PetscInt RowOf(PetscInt eq, PetscInt nneed, const PetscInt need[])
   return i;
 }
 
-/* ue[j][nc nen]: the displacements (and, nc = 6, rotations) of the element's nodes in mode j. */
-static void ElementDisplacements(const CmsBodyModel *bm, PetscInt e, PetscInt nm, PetscInt nneed, const PetscInt need[], const PetscReal U[], PetscReal ue[])
+/* ue[j][nc nen], j = 0 .. nb - 1: the displacements (and, nc = 6, rotations) of the element's
+   nodes in the modes j0 + j of U's nm columns. */
+static void ElementDisplacements(const CmsBodyModel *bm, PetscInt e, PetscInt nm, PetscInt j0, PetscInt nb, PetscInt nneed, const PetscInt need[], const PetscReal U[], PetscReal ue[])
 {
   PetscInt nen = bm->el.ptr[e + 1] - bm->el.ptr[e], nc = NodeComp(bm, e), ld = nc * nen;
 
@@ -215,7 +221,7 @@ static void ElementDisplacements(const CmsBodyModel *bm, PetscInt e, PetscInt nm
     PetscInt q = bm->el.dep[bm->el.ptr[e] + a];
     for (PetscInt c = 0; c < nc; c++) {
       PetscInt i = RowOf(bm->el.keq[bm->el.kptr[e] + nc * a + c], nneed, need);
-      for (PetscInt j = 0; j < nm; j++) ue[j * ld + nc * a + c] = i >= 0 ? U[i * nm + j] : 0.0;
+      for (PetscInt j = 0; j < nb; j++) ue[j * ld + nc * a + c] = i >= 0 ? U[i * nm + j0 + j] : 0.0;
     }
     if (q >= 0) { /* u = u_s + theta_s x (x_a - x_s), theta = theta_s */
       const CmsSpider *sp = &bm->parts.spider[q];
@@ -223,9 +229,9 @@ static void ElementDisplacements(const CmsBodyModel *bm, PetscInt e, PetscInt nm
       const PetscReal  r[3] = {xa[0] - sp->x[0], xa[1] - sp->x[1], xa[2] - sp->x[2]};
       PetscInt         is[6];
       for (PetscInt c = 0; c < 6; c++) is[c] = RowOf(sp->eq[c], nneed, need);
-      for (PetscInt j = 0; j < nm; j++) {
+      for (PetscInt j = 0; j < nb; j++) {
         PetscReal s[6];
-        for (PetscInt c = 0; c < 6; c++) s[c] = is[c] >= 0 ? U[is[c] * nm + j] : 0.0;
+        for (PetscInt c = 0; c < 6; c++) s[c] = is[c] >= 0 ? U[is[c] * nm + j0 + j] : 0.0;
         ue[j * ld + nc * a + 0] = s[0] + s[4] * r[2] - s[5] * r[1];
         ue[j * ld + nc * a + 1] = s[1] + s[5] * r[0] - s[3] * r[2];
         ue[j * ld + nc * a + 2] = s[2] + s[3] * r[1] - s[4] * r[0];
@@ -272,7 +278,7 @@ static PetscErrorCode BeamForces(CmsBody body, const CmsBodyModel *bm, PetscInt 
     const CmsBeamGroup *grp;
     if (bm->el.type[e] != CMS_ELEM_BEAM2) continue;
     grp = &bm->parts.beam[bm->el.prop[e]];
-    ElementDisplacements(bm, e, nm, nneed, need, U, ue);
+    ElementDisplacements(bm, e, nm, 0, nm, nneed, need, U, ue);
     for (PetscInt j = 0; j < nm; j++) {
       PetscReal F[12];
       PetscCall(CmsElemBeamSectionForces(&bm->el.x[3 * bm->el.ptr[e]], &bm->parts.mat[grp->mat], &grp->sec, &ue[12 * j], F));
@@ -308,9 +314,9 @@ PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction
   CmsBodyStresses      *st = &body->st;
   CmsBodyModel          bm;
   CmsReductionModes     md;
-  PetscInt              nm = 0, *modes, nneed = 0, *need = NULL, ntouch = 0, *touch, unit, off_sh, nsolid = 0, nsolid_g;
+  PetscInt              nm = 0, *modes, nneed = 0, *need = NULL, ntouch = 0, *touch, nk, nsolid = 0, nsolid_g;
   PetscBool             shells;
-  PetscReal            *U, *leaf, *root;
+  PetscReal            *U, *leaf, *root, *ue, G[CMS_ELEM_MAX_NODES * CMS_ELEM_MAX_NODES * 3];
   PetscSF               sf;
   PetscLayout           layout;
   MPI_Datatype          dtype;
@@ -326,11 +332,7 @@ PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction
   PetscCall(PetscMalloc1(PetscMax(md.nf, 1), &modes));
   for (PetscInt j = 0; j < md.nf; j++)
     if (!o->enabled_only || md.enabled[j]) modes[nm++] = j;
-  /* per mode: 6 stress and 6 strain sums; then the element count of the node; with shells per
-     mode 3 x 6 fibre stress sums and their element count */
   shells = (PetscBool)(o->stress && bm.el.nshells_global > 0);
-  off_sh = 12 * nm + 1;
-  unit   = off_sh + (shells ? 18 * nm + 1 : 0);
 
   /* the global nodes of the local solid elements: the leaves of the reduction */
   for (PetscInt e = 0; e < bm.el.n; e++)
@@ -347,19 +349,45 @@ PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction
 
   PetscCall(NeededEquations(&bm, &nneed, &need));
   PetscCall(GatherRows(md.Phi, nneed, need, nm, modes, &U));
+  if (o->stress) PetscCall(BeamForces(body, &bm, nm, nneed, need, U));
 
-  /* element values at their nodes, summed per touched node */
-  PetscCall(PetscCalloc1(PetscMax(ntouch * unit, 1), &leaf));
-  {
-    PetscReal G[CMS_ELEM_MAX_NODES * CMS_ELEM_MAX_NODES * 3], *ue;
-    PetscCall(PetscMalloc1(PetscMax(nm * 6 * CMS_ELEM_MAX_NODES, 1), &ue));
+  /* the reduction of the node sums onto the owners of the nodes */
+  PetscCall(PetscLayoutCreate(body->comm, &layout));
+  PetscCall(PetscLayoutSetLocalSize(layout, bm.nodes.n));
+  PetscCall(PetscLayoutSetUp(layout));
+  PetscCall(PetscSFCreate(body->comm, &sf));
+  PetscCall(PetscSFSetGraphLayout(sf, layout, ntouch, NULL, PETSC_COPY_VALUES, touch));
+  PetscCall(PetscLayoutDestroy(&layout));
+
+  nk = body->nodes.nkeep;
+  PetscCall(PetscMalloc1(PetscMax(nk, 1), &body->st_nelem));
+  if (o->stress) {
+    PetscCall(PetscMalloc1(PetscMax(nm * nk * 6, 1), &body->st_sigma));
+    PetscCall(PetscMalloc1(PetscMax(nm * nk, 1), &body->st_vm));
+  }
+  if (o->strain) PetscCall(PetscMalloc1(PetscMax(nm * nk * 6, 1), &body->st_eps));
+  if (shells) {
+    PetscCall(PetscMalloc1(PetscMax(3 * nm * nk * 6, 1), &body->st_shell));
+    PetscCall(PetscMalloc1(PetscMax(nk, 1), &body->st_nshell));
+  }
+  PetscCall(PetscMalloc1(PetscMax(PetscMin(nm, mode_block) * 6 * CMS_ELEM_MAX_NODES, 1), &ue));
+  for (PetscInt j0 = 0; j0 < nm; j0 += mode_block) {
+    /* per mode of the block: 6 stress and 6 strain sums, then the element count of the node;
+       with shells per mode 3 x 6 fibre stress sums and their element count */
+    const PetscInt nb = PetscMin(mode_block, nm - j0), off_sh = 12 * nb + 1, unit = off_sh + (shells ? 18 * nb + 1 : 0);
+
+    PetscCall(PetscCalloc1(PetscMax(ntouch * unit, 1), &leaf));
     for (PetscInt e = 0; e < bm.el.n; e++) {
-      const CmsMaterial *mat;
-      PetscInt           nen = bm.el.ptr[e + 1] - bm.el.ptr[e];
+      PetscInt nen = bm.el.ptr[e + 1] - bm.el.ptr[e];
       if (shells && IsShell(bm.el.type[e])) {
         const CmsShellGroup *sg = &bm.parts.shell[bm.el.prop[e]];
-        ElementDisplacements(&bm, e, nm, nneed, need, U, ue);
-        for (PetscInt j = 0; j < nm; j++) {
+        ElementDisplacements(&bm, e, nm, j0, nb, nneed, need, U, ue);
+        for (PetscInt a = 0; a < nen; a++) {
+          PetscInt s;
+          (void)PetscFindInt(bm.el.node[bm.el.ptr[e] + a], ntouch, touch, &s);
+          leaf[s * unit + off_sh + 18 * nb] += 1.0;
+        }
+        for (PetscInt j = 0; j < nb; j++) {
           PetscReal S[4 * 3 * 6];
           PetscCall(CmsElemShellNodalStress(bm.el.type[e], &bm.el.x[3 * bm.el.ptr[e]], &bm.parts.mat[sg->mat], &sg->sec, &ue[j * 6 * nen], S));
           for (PetscInt a = 0; a < nen; a++) {
@@ -369,94 +397,66 @@ PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction
               for (PetscInt c = 0; c < 6; c++) leaf[s * unit + off_sh + 18 * j + 6 * f + c] += S[(a * 3 + f) * 6 + c];
           }
         }
+      } else if (IsSolid(bm.el.type[e])) {
+        const CmsMaterial *mat = &bm.parts.mat[bm.el.prop[e]];
+        PetscCall(CmsElemSolidNodalGradients(bm.el.type[e], &bm.el.x[3 * bm.el.ptr[e]], G));
+        ElementDisplacements(&bm, e, nm, j0, nb, nneed, need, U, ue);
         for (PetscInt a = 0; a < nen; a++) {
-          PetscInt s;
+          PetscInt   s;
+          PetscReal *acc;
           (void)PetscFindInt(bm.el.node[bm.el.ptr[e] + a], ntouch, touch, &s);
-          leaf[s * unit + off_sh + 18 * nm] += 1.0;
-        }
-        continue;
-      }
-      if (!IsSolid(bm.el.type[e])) continue;
-      mat = &bm.parts.mat[bm.el.prop[e]];
-      PetscCall(CmsElemSolidNodalGradients(bm.el.type[e], &bm.el.x[3 * bm.el.ptr[e]], G));
-      ElementDisplacements(&bm, e, nm, nneed, need, U, ue);
-      for (PetscInt a = 0; a < nen; a++) {
-        PetscInt   s;
-        PetscReal *acc;
-        (void)PetscFindInt(bm.el.node[bm.el.ptr[e] + a], ntouch, touch, &s);
-        acc = &leaf[s * unit];
-        for (PetscInt j = 0; j < nm; j++) {
-          PetscReal eps[6], sig[6];
-          CmsElemStrainFromGradients(nen, &G[a * nen * 3], &ue[j * 3 * nen], eps);
-          CmsElemStressFromStrain(mat, eps, sig);
-          for (PetscInt c = 0; c < 6; c++) {
-            acc[12 * j + c] += sig[c];
-            acc[12 * j + 6 + c] += eps[c];
+          acc = &leaf[s * unit];
+          for (PetscInt j = 0; j < nb; j++) {
+            PetscReal eps[6], sig[6];
+            CmsElemStrainFromGradients(nen, &G[a * nen * 3], &ue[j * 3 * nen], eps);
+            CmsElemStressFromStrain(mat, eps, sig);
+            for (PetscInt c = 0; c < 6; c++) {
+              acc[12 * j + c] += sig[c];
+              acc[12 * j + 6 + c] += eps[c];
+            }
           }
+          acc[12 * nb] += 1.0;
         }
-        acc[12 * nm] += 1.0;
       }
     }
-    PetscCall(PetscFree(ue));
+    PetscCall(PetscCalloc1(PetscMax(bm.nodes.n * unit, 1), &root));
+    PetscCallMPI(MPI_Type_contiguous((PetscMPIInt)unit, MPIU_REAL, &dtype));
+    PetscCallMPI(MPI_Type_commit(&dtype));
+    PetscCall(PetscSFReduceBegin(sf, dtype, leaf, root, MPI_SUM));
+    PetscCall(PetscSFReduceEnd(sf, dtype, leaf, root, MPI_SUM));
+    PetscCallMPI(MPI_Type_free(&dtype));
+    PetscCall(PetscFree(leaf));
+    /* the means at the written nodes */
+    for (PetscInt i = 0; i < nk; i++) {
+      const PetscReal *r = &root[body->nodes.keep[i] * unit], cnt = r[12 * nb];
+      body->st_nelem[i]  = (PetscInt)cnt;
+      for (PetscInt jj = 0; jj < nb; jj++) {
+        const PetscInt j = j0 + jj;
+        for (PetscInt c = 0; c < 6; c++) {
+          if (o->stress) body->st_sigma[(j * nk + i) * 6 + c] = cnt > 0 ? r[12 * jj + c] / cnt : NAN;
+          if (o->strain) body->st_eps[(j * nk + i) * 6 + c] = cnt > 0 ? r[12 * jj + 6 + c] / cnt : NAN;
+        }
+        if (o->stress) body->st_vm[j * nk + i] = cnt > 0 ? CmsElemVonMises(&body->st_sigma[(j * nk + i) * 6]) : NAN;
+      }
+      if (shells) {
+        const PetscReal cs = r[off_sh + 18 * nb];
+        body->st_nshell[i] = (PetscInt)cs;
+        for (PetscInt jj = 0; jj < nb; jj++) {
+          const PetscInt j = j0 + jj;
+          for (PetscInt f = 0; f < 3; f++)
+            for (PetscInt c = 0; c < 6; c++) body->st_shell[((f * nm + j) * nk + i) * 6 + c] = cs > 0 ? r[off_sh + 18 * jj + 6 * f + c] / cs : NAN;
+          /* a node of shells only: the larger of the bottom and top von Mises */
+          if (cnt == 0 && cs > 0) body->st_vm[j * nk + i] = PetscMax(CmsElemVonMises(&body->st_shell[((0 * nm + j) * nk + i) * 6]), CmsElemVonMises(&body->st_shell[((2 * nm + j) * nk + i) * 6]));
+        }
+      }
+    }
+    PetscCall(PetscFree(root));
   }
-  if (o->stress) PetscCall(BeamForces(body, &bm, nm, nneed, need, U));
+  PetscCall(PetscFree(ue));
+  PetscCall(PetscSFDestroy(&sf));
+  PetscCall(PetscFree(touch));
   PetscCall(PetscFree(U));
   PetscCall(PetscFree(need));
-
-  /* sums onto the owners of the nodes */
-  PetscCall(PetscLayoutCreate(body->comm, &layout));
-  PetscCall(PetscLayoutSetLocalSize(layout, bm.nodes.n));
-  PetscCall(PetscLayoutSetUp(layout));
-  PetscCall(PetscSFCreate(body->comm, &sf));
-  PetscCall(PetscSFSetGraphLayout(sf, layout, ntouch, NULL, PETSC_COPY_VALUES, touch));
-  PetscCall(PetscLayoutDestroy(&layout));
-  PetscCall(PetscCalloc1(PetscMax(bm.nodes.n * unit, 1), &root));
-  PetscCallMPI(MPI_Type_contiguous((PetscMPIInt)unit, MPIU_REAL, &dtype));
-  PetscCallMPI(MPI_Type_commit(&dtype));
-  PetscCall(PetscSFReduceBegin(sf, dtype, leaf, root, MPI_SUM));
-  PetscCall(PetscSFReduceEnd(sf, dtype, leaf, root, MPI_SUM));
-  PetscCallMPI(MPI_Type_free(&dtype));
-  PetscCall(PetscSFDestroy(&sf));
-  PetscCall(PetscFree(leaf));
-  PetscCall(PetscFree(touch));
-
-  /* averages at the written nodes */
-  {
-    PetscInt nk = body->nodes.nkeep;
-    PetscCall(PetscMalloc1(PetscMax(nk, 1), &body->st_nelem));
-    if (o->stress) {
-      PetscCall(PetscMalloc1(PetscMax(nm * nk * 6, 1), &body->st_sigma));
-      PetscCall(PetscMalloc1(PetscMax(nm * nk, 1), &body->st_vm));
-    }
-    if (o->strain) PetscCall(PetscMalloc1(PetscMax(nm * nk * 6, 1), &body->st_eps));
-    if (shells) {
-      PetscCall(PetscMalloc1(PetscMax(3 * nm * nk * 6, 1), &body->st_shell));
-      PetscCall(PetscMalloc1(PetscMax(nk, 1), &body->st_nshell));
-    }
-    for (PetscInt i = 0; i < nk; i++) {
-      const PetscReal *r   = &root[body->nodes.keep[i] * unit];
-      PetscReal        cnt = r[12 * nm], w = cnt > 0 ? 1.0 / cnt : PETSC_MAX_REAL;
-      body->st_nelem[i]    = (PetscInt)cnt;
-      for (PetscInt j = 0; j < nm; j++)
-        for (PetscInt c = 0; c < 6; c++) {
-          PetscReal s = cnt > 0 ? r[12 * j + c] * w : NAN, e = cnt > 0 ? r[12 * j + 6 + c] * w : NAN;
-          if (o->stress) body->st_sigma[(j * nk + i) * 6 + c] = s;
-          if (o->strain) body->st_eps[(j * nk + i) * 6 + c] = e;
-        }
-      if (o->stress)
-        for (PetscInt j = 0; j < nm; j++) body->st_vm[j * nk + i] = cnt > 0 ? CmsElemVonMises(&body->st_sigma[(j * nk + i) * 6]) : NAN;
-      if (shells) {
-        PetscReal cs = r[off_sh + 18 * nm];
-        body->st_nshell[i] = (PetscInt)cs;
-        for (PetscInt j = 0; j < nm; j++)
-          for (PetscInt f = 0; f < 3; f++)
-            for (PetscInt c = 0; c < 6; c++) body->st_shell[((f * nm + j) * nk + i) * 6 + c] = cs > 0 ? r[off_sh + 18 * j + 6 * f + c] / cs : NAN;
-        if (cnt == 0 && cs > 0) /* a node of shells only: the larger of the bottom and top von Mises */
-          for (PetscInt j = 0; j < nm; j++) body->st_vm[j * nk + i] = PetscMax(CmsElemVonMises(&body->st_shell[((0 * nm + j) * nk + i) * 6]), CmsElemVonMises(&body->st_shell[((2 * nm + j) * nk + i) * 6]));
-      }
-    }
-  }
-  PetscCall(PetscFree(root));
   body->st_modes   = modes;
   st->stress       = o->stress;
   st->strain       = o->strain;
