@@ -5,7 +5,8 @@
    (Adams FLEX_BODY, Exudyn, MBDyn). The writers of the output layer only format them.
 
    CmsBody is opaque (include/flexcms/private/bodyimpl.h); its options: -output_nodes,
-   -invariants, -invariants_mass. */
+   -invariants, -invariants_mass, -output_stress, -output_strain, -output_stress_modes,
+   -output_stress_precision. */
 #include "cms_assembly.h"
 #include "cms_reduce.h"
 
@@ -82,6 +83,37 @@ typedef struct {
   PetscReal               min_fraction;
 } CmsBodyFlexibility;
 
+/* Modal stresses and strains at the written nodes (-output_stress, -output_strain;
+   docs/theory/stresses.md): for every mode written, the node average over the solid elements
+   sharing the node of the element values at the node, global axes, components xx yy zz xy yz zx
+   (engineering shear strains). Arrays of this rank's written nodes (CmsBodyNodes.keep order). */
+typedef struct {
+  PetscBool        stress, strain; /* computed */
+  PetscBool        single;         /* -output_stress_precision single: written as float32 */
+  PetscBool        enabled_only;   /* -output_stress_modes enabled */
+  PetscInt         ncomp;          /* -output_stress_components: the tensor components written (the arrays hold all 6) */
+  const PetscInt  *comp;           /* [ncomp] their indices in xx yy zz xy yz zx */
+  PetscInt         nm;             /* modes with stresses */
+  const PetscInt  *modes;          /* [nm] their final mode numbers (0-based rows of /modes) */
+  PetscInt         nkeep;          /* this rank's written nodes */
+  const PetscReal *sigma, *eps;    /* [nm][nkeep][6], NaN at a node without solid element */
+  const PetscReal *vm;             /* [nm][nkeep] von Mises equivalent of sigma (with stress); at a node of
+                                      shells only, the larger of the shells' bottom and top values */
+  const PetscInt  *nelem;          /* [nkeep] solid elements averaged at the node */
+  /* shells (with stress, in a model with shells): bottom (z = -t/2 along the element normal),
+     mid-surface and top fibre stresses, global tensors, averaged over the shells at the node */
+  PetscBool        shells;
+  const PetscReal *shell;          /* [3][nm][nkeep][6] bottom, mid, top; NaN at a node of no shell */
+  const PetscInt  *nshell;         /* [nkeep] shell elements averaged at the node */
+  /* beams (with stress): the section forces N, Vy, Vz, T, My, Mz (element axes) at every beam end
+     whose node is written, one row per (element, end), not averaged */
+  PetscInt         nbrows, nbrows_global, brow_start; /* this rank's rows, all rows, its first */
+  const PetscReal *beam;           /* [nm][nbrows][6] */
+  const PetscInt  *beam_elem, *beam_node, *beam_end; /* [nbrows] element id, node id, end (0, 1) */
+} CmsBodyStresses;
+
+extern const char *const CmsStressComponentNames[6]; /* "xx", "yy", "zz", "xy", "yz", "zx" */
+
 PetscErrorCode CmsBodyCreate(MPI_Comm comm, CmsBody *body);
 PetscErrorCode CmsBodySetFromOptions(CmsBody body);
 /* Invariants an export needs whatever -invariants says (computed and written too). */
@@ -100,6 +132,13 @@ PetscErrorCode CmsBodyComputeInvariants(CmsBody body, CmsModel model, CmsReducti
 PetscErrorCode CmsBodyComputeParticipation(CmsBody body, CmsModel model, CmsReduction red);
 PetscErrorCode CmsBodyGetEffectiveMass(CmsBody body, CmsBodyEffectiveMass *em);
 PetscErrorCode CmsBodyGetFlexibility(CmsBody body, CmsBodyFlexibility *fl);
+
+/* The stresses and strains of the final modes at the written nodes (collective; after
+   CmsBodyComputeNodes and CmsReductionCompute; nothing unless asked). */
+PetscErrorCode CmsBodyComputeStresses(CmsBody body, CmsModel model, CmsReduction red);
+/* What was asked (-output_stress, -output_strain), known after CmsBodySetFromOptions. */
+PetscErrorCode CmsBodyGetStressOptions(CmsBody body, PetscBool *stress, PetscBool *strain);
+PetscErrorCode CmsBodyGetStresses(CmsBody body, CmsBodyStresses *st);
 PetscErrorCode CmsBodyGetNodes(CmsBody body, CmsBodyNodes *nodes);
 PetscErrorCode CmsBodyGetInvariants(CmsBody body, CmsBodyInvariants *inv);
 PetscErrorCode CmsBodyDestroy(CmsBody *body);

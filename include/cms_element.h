@@ -72,6 +72,13 @@ typedef struct {
    Errors (PETSC_ERR_USER_INPUT): zero length, v parallel to the axis, non-positive A/Iy/Iz/J,
    negative ky/kz, E <= 0, rho < 0, nu out of (-1, 0.5). */
 PetscErrorCode CmsElemBeamMatrices(const PetscReal x[6], const CmsMaterial *mat, const CmsBeamSection *sec, PetscReal Ke[], PetscReal Me[], PetscReal *length);
+/* The section forces at both ends of a beam from its nodal displacements u[12] (global axes, dof
+   order of CmsElemBeamMatrices): F[6 a + i], a = node 0, 1, i = N, Vy, Vz, T, My, Mz in the
+   element's local axes (x along the element, y from the orientation vector): the force and moment
+   resultants on the cross-section face of outward normal +x (N > 0 in tension), from the element
+   end loads f = Ke u (exact for an unloaded element: the two-node beam is exact in statics).
+   Errors as CmsElemBeamMatrices. */
+PetscErrorCode CmsElemBeamSectionForces(const PetscReal x[6], const CmsMaterial *mat, const CmsBeamSection *sec, const PetscReal u[12], PetscReal F[12]);
 /* 6x6 row-major mass of a point mass (Nastran CONM2-like) at a 6-DOF node: mass m with its
    centre at the offset r = offset[3] from the node (NULL = at the node), rigidly tied to it, and
    the inertia tensor (3x3 row-major, about the mass centre; NULL = zero):
@@ -146,6 +153,15 @@ void CmsShellSectionDefault(PetscReal t, CmsShellSection *sec);
    (warp >= 90). PETSC_ERR_ARG_WRONG for a type that is not a shell. */
 PetscErrorCode CmsElemShellMatrices(CmsElemType type, const PetscReal x[], const CmsMaterial *mat, const CmsShellSection *sec, PetscReal Ke[], PetscReal Me[], PetscReal *area, PetscReal *warp);
 
+/* Stresses at the nodes of a tri3 or quad4 shell from its nodal displacements and rotations
+   u[6 nen] (global axes): S[a][f][6], node a, f = 0 bottom (z = -t/2 along the element normal n),
+   1 mid-surface, 2 top (z = +t/2), the plane-stress tensor sigma = C (e + z kappa) in GLOBAL axes
+   (xx yy zz xy yz zx; R^T S_local R with the frame of CmsElemShellFrame). e: the membrane strain of
+   the linear (tri3) / bilinear (quad4) interpolation of the in-plane translations (the drilling
+   rotations do not enter it); kappa: the DKT/DKQ curvature, both at the node
+   (docs/theory/stresses.md). Errors as CmsElemShellMatrices. */
+PetscErrorCode CmsElemShellNodalStress(CmsElemType type, const PetscReal x[], const CmsMaterial *mat, const CmsShellSection *sec, const PetscReal u[], PetscReal S[]);
+
 /* The element's local frame: R (3x3 row-major) has the local axes e1, e2, n as rows in global
    components (local components = R * global), n the unit normal of the (mean) plane and e1 along
    x1 - x0 (tri3) or the diagonal x2 - x0 (quad4); centroid[3] = the mean of the nodes, the
@@ -154,3 +170,21 @@ PetscErrorCode CmsElemShellMatrices(CmsElemType type, const PetscReal x[], const
    recovered later from local strains rotate to global axes with R^T S R. Same geometry errors
    as CmsElemShellMatrices (no material or section checks). */
 PetscErrorCode CmsElemShellFrame(CmsElemType type, const PetscReal x[], PetscReal R[9], PetscReal centroid[3], PetscReal *area, PetscReal *warp);
+
+/* ---- Strains and stresses at the nodes of solid elements (src/elements/stress.c,
+   docs/theory/stresses.md). Components in global axes, in the order xx, yy, zz, xy, yz, zx;
+   shear strains are engineering strains gamma_ij = 2 eps_ij. ---- */
+
+/* G[a][b][k] = dN_b/dx_k at the reference position of node a (nen x nen x 3, row-major), for a
+   solid type and node coordinates x[nen][3]. Errors (PETSC_ERR_USER_INPUT): a non-positive
+   Jacobian at a node; PETSC_ERR_ARG_OUTOFRANGE for a type that is not a solid. No allocation. */
+PetscErrorCode CmsElemSolidNodalGradients(CmsElemType type, const PetscReal x[], PetscReal G[]);
+/* The strain eps[6] at one node from its gradient block Ga = &G[a nen 3] and the element's
+   nodal displacements u[nen][3]. */
+void CmsElemStrainFromGradients(PetscInt nen, const PetscReal Ga[], const PetscReal u[], PetscReal eps[6]);
+/* eps[nen][6]: the strain at every node of the element from u[nen][3]. */
+PetscErrorCode CmsElemSolidNodalStrain(CmsElemType type, const PetscReal x[], const PetscReal u[], PetscReal eps[]);
+/* Isotropic Hooke's law: sig = lambda tr(eps) I + 2 mu eps (tau_ij = mu gamma_ij). */
+void CmsElemStressFromStrain(const CmsMaterial *mat, const PetscReal eps[6], PetscReal sig[6]);
+/* The von Mises equivalent stress of sig[6]. */
+PetscReal CmsElemVonMises(const PetscReal sig[6]);

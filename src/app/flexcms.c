@@ -192,6 +192,7 @@ static PetscErrorCode RunStages(CmsModel model, CmsReduction red, CmsBody body, 
   PetscCall(CmsBodyComputeNodes(body, model));
   PetscCall(CmsBodyComputeInvariants(body, model, red));
   PetscCall(CmsBodyComputeParticipation(body, model, red));
+  PetscCall(CmsBodyComputeStresses(body, model, red));
   PetscCall(PetscTime(&t_now));
   PetscCall(CmsOutputWrite(out, model, red, body, t_now - t_start));
   PetscCall(CmsLogStagePop());

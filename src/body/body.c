@@ -61,6 +61,7 @@ PetscErrorCode CmsBodySetFromOptions(CmsBody body)
   }
   PetscCall(CmsBodyInvariantsSetFromOptions(body));
   PetscCall(CmsBodyParticipationSetFromOptions(body));
+  PetscCall(CmsBodyStressSetFromOptions(body));
   PetscFunctionReturn(0);
 }
 
@@ -76,6 +77,7 @@ PetscErrorCode CmsBodySetUpModel(CmsBody body, CmsModel model)
   PetscFunctionBeginUser;
   PetscCall(CmsModelSetKeepGroups(model, "-output_nodes", body->groups));
   PetscCall(CmsBodyCheckModel(body, model));
+  PetscCall(CmsBodyStressCheckModel(body, model));
   PetscFunctionReturn(0);
 }
 
@@ -101,6 +103,7 @@ PetscErrorCode CmsBodyDestroy(CmsBody *body)
   PetscCall(CmsBodyNodesReset(*body));
   PetscCall(CmsBodyInvariantsReset(*body));
   PetscCall(CmsBodyParticipationReset(*body));
+  PetscCall(CmsBodyStressReset(*body));
   PetscCall(PetscFree(*body));
   PetscFunctionReturn(0);
 }

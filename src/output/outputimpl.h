@@ -19,6 +19,7 @@ typedef struct {
   CmsBodyInvariants       inv;
   CmsBodyEffectiveMass    em; /* src/output/participation.c */
   CmsBodyFlexibility      fl;
+  CmsBodyStresses         stress;
   CmsStageTimes           stages;
   PetscLogDouble          t_total;
 } CmsWriter;
@@ -47,6 +48,9 @@ typedef struct {
 void           CmsTextFileOpen(CmsTextFile *t, const char path[]);
 void           CmsTextFileCommit(CmsTextFile *t);
 PetscErrorCode CmsTextFileStatus(MPI_Comm comm, const CmsTextFile *t, const char what[], const char path[]);
+
+/* /modes/stress, /modes/strain, /modes/von_mises (src/output/stress.c). */
+PetscErrorCode CmsStressWrite(CmsH5 h5, const CmsWriter *W);
 
 /* Exports (rank 0 writes, errors collective), each atomically: temp file + rename. */
 PetscErrorCode CmsXdmfWrite(const CmsWriter *W, const char h5path[]);

@@ -30,6 +30,10 @@ typedef struct {
   PetscReal *Phib;                    /* [nb][nf] rows of the final modes, row-major */
   PetscReal  ref[3];                  /* centroid of the interface nodes */
 } CmsBodyBoundary;
+typedef struct {
+  PetscBool stress, strain, enabled_only, single;
+  PetscInt  ncomp, comp[6]; /* -output_stress_components: the tensor components written, in this order */
+} CmsBodyStressOptions;
 
 struct _p_CmsBody {
   MPI_Comm comm;
@@ -42,6 +46,12 @@ struct _p_CmsBody {
   CmsBodyNodes      nodes;     /* the arrays below are its */
   PetscInt         *keep, *dof_keep, *topo[CMS_TOPO_NTYPES];
   CmsBodyInvariants inv;
+  CmsBodyStressOptions st_opts;
+  CmsBodyStresses      st;
+  PetscInt            *st_modes, *st_nelem;
+  PetscReal           *st_sigma, *st_eps, *st_vm, *st_beam, *st_shell;
+  PetscInt            *st_nshell;
+  PetscInt            *st_beam_elem, *st_beam_node, *st_beam_end;
   PetscReal        *I3, *I4, *I5, *I6, *I8, *I9;
   /* effective mass and interface compliance (effmass.c, flexibility.c) */
   PetscReal            mass_warn, flex_warn; /* -cms_mass_fraction_warn, -cms_flexibility_warn */
@@ -65,3 +75,6 @@ PetscErrorCode CmsBodyBoundaryGet(const CmsBodyModel *bm, const CmsReductionMode
 PetscErrorCode CmsBodyBoundaryRigid(const CmsBodyBoundary *b, const PetscReal p[3], PetscReal Rb[]);
 PetscErrorCode CmsBodyBoundaryDestroy(CmsBodyBoundary *b);
 PetscErrorCode CmsBodyComputeFlexibility(CmsBody body, const CmsBodyModel *bm, const CmsReductionModes *modes, const CmsBodyBoundary *b);
+PetscErrorCode CmsBodyStressSetFromOptions(CmsBody body);
+PetscErrorCode CmsBodyStressCheckModel(CmsBody body, CmsModel model);
+PetscErrorCode CmsBodyStressReset(CmsBody body);
