@@ -51,6 +51,7 @@ PetscErrorCode CmsTextFileStatus(MPI_Comm comm, const CmsTextFile *t, const char
 
 /* /modes/stress, /modes/strain, /modes/von_mises (src/output/stress.c). */
 PetscErrorCode CmsStressWrite(CmsH5 h5, const CmsWriter *W);
+PetscErrorCode CmsStressSummary(const CmsWriter *W);
 
 /* Exports (rank 0 writes, errors collective), each atomically: temp file + rename. */
 PetscErrorCode CmsXdmfWrite(const CmsWriter *W, const char h5path[]);

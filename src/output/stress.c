@@ -83,3 +83,21 @@ PetscErrorCode CmsStressWrite(CmsH5 h5, const CmsWriter *W)
   }
   PetscFunctionReturn(0);
 }
+
+/* One summary line: what the result file holds of the stresses (nothing when none was asked). */
+PetscErrorCode CmsStressSummary(const CmsWriter *W)
+{
+  const CmsBodyStresses *st = &W->stress;
+  char                   comps[64] = "";
+
+  PetscFunctionBeginUser;
+  if (!st->stress && !st->strain) PetscFunctionReturn(0);
+  for (PetscInt c = 0; c < st->ncomp; c++) {
+    if (c) PetscCall(PetscStrlcat(comps, " ", sizeof(comps)));
+    PetscCall(PetscStrlcat(comps, CmsStressComponentNames[st->comp[c]], sizeof(comps)));
+  }
+  PetscCall(PetscPrintf(W->comm, "  modal %s%s%s: %" PetscInt_FMT " %s modes at the %" PetscInt_FMT " written nodes, components %s, %s precision%s%s (/modes/stress_modes)\n", st->stress ? "stresses" : "",
+                        st->stress && st->strain ? " and " : "", st->strain ? "strains" : "", st->nm, st->enabled_only ? "enabled" : "final", W->sel.nkeep_global, comps,
+                        st->single ? "single" : "double", st->shells ? ", shell fibres bottom/mid/top" : "", st->nbrows_global ? ", beam section forces" : ""));
+  PetscFunctionReturn(0);
+}

@@ -66,6 +66,7 @@ PetscErrorCode CmsSummaryPrint(MPI_Comm comm, const CmsOutputOptions *opts, CmsM
   PetscCall(PetscViewerASCIIPushTab(viewer));
   PetscCall(CmsReductionView(red, viewer));
   PetscCall(CmsParticipationSummary(&W));
+  PetscCall(CmsStressSummary(&W));
   PetscCall(PetscViewerASCIIPopTab(viewer));
   PetscFunctionReturn(0);
 }
