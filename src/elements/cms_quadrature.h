@@ -29,3 +29,6 @@ PetscErrorCode CmsQuadTet(PetscInt degree, CmsQuadRule *rule);
 PetscErrorCode CmsQuadHex(PetscInt n, CmsQuadRule *rule);
 /* Triangle rule of total degree tri_degree times n-point Gauss-Legendre in zeta. */
 PetscErrorCode CmsQuadWedge(PetscInt tri_degree, PetscInt n, CmsQuadRule *rule);
+
+/* Cube of the largest bounding-box extent of an element's nen nodes x[nen][3] (src/elements/solid.c). */
+PetscReal CmsElemSizeCubed(PetscInt nen, const PetscReal x[]);

@@ -389,8 +389,9 @@ static inline PetscReal Jacobian(PetscInt nen, const PetscReal x[], const PetscR
   return J[0][0] * (J[1][1] * J[2][2] - J[1][2] * J[2][1]) - J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) + J[0][2] * (J[1][0] * J[2][1] - J[1][1] * J[2][0]);
 }
 
-/* Characteristic size^3 of the element: cube of the largest bounding-box extent */
-static PetscReal SizeCubed(PetscInt nen, const PetscReal x[])
+/* Characteristic size^3 of the element: cube of the largest bounding-box extent (the scale of
+   the Jacobian determinant's relative check) */
+PetscReal CmsElemSizeCubed(PetscInt nen, const PetscReal x[])
 {
   PetscReal lo[3], hi[3], h = 0.0;
 
@@ -421,7 +422,7 @@ PetscErrorCode CmsElemSolidMatrices(CmsElemType type, const PetscReal x[], const
   tab     = &elem_tables[type];
   nen     = tab->nen;
   ndof    = 3 * nen;
-  det_min = detj_rtol * SizeCubed(nen, x);
+  det_min = detj_rtol * CmsElemSizeCubed(nen, x);
   lambda  = mat->E * mat->nu / ((1.0 + mat->nu) * (1.0 - 2.0 * mat->nu));
   mu      = 0.5 * mat->E / (1.0 + mat->nu);
 

@@ -6,6 +6,7 @@
    exactly (every linear field) gives its exact, constant strain at every node. The theory is in
    docs/theory/stresses.md. */
 #include "cms_element.h"
+#include "cms_quadrature.h"
 
 #define NEN CMS_ELEM_MAX_NODES
 
@@ -33,20 +34,6 @@ static PetscErrorCode NodeTablesSetUp(void)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscReal SizeCubed(PetscInt nen, const PetscReal x[])
-{
-  PetscReal lo[3], hi[3], h = 0.0;
-
-  for (PetscInt i = 0; i < 3; i++) lo[i] = hi[i] = x[i];
-  for (PetscInt a = 1; a < nen; a++)
-    for (PetscInt i = 0; i < 3; i++) {
-      lo[i] = PetscMin(lo[i], x[3 * a + i]);
-      hi[i] = PetscMax(hi[i], x[3 * a + i]);
-    }
-  for (PetscInt i = 0; i < 3; i++) h = PetscMax(h, hi[i] - lo[i]);
-  return h * h * h;
-}
-
 PetscErrorCode CmsElemSolidNodalGradients(CmsElemType type, const PetscReal x[], PetscReal G[])
 {
   PetscInt  nen;
@@ -56,7 +43,7 @@ PetscErrorCode CmsElemSolidNodalGradients(CmsElemType type, const PetscReal x[],
   PetscCheck(type >= 0 && type <= CMS_ELEM_WEDGE6, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "strains at the nodes: %s is not a solid element type", type >= 0 && type < CMS_ELEM_NTYPES ? CmsElemTypeNames[type] : "(invalid)");
   PetscCall(NodeTablesSetUp());
   nen     = CmsElemNumNodes(type);
-  det_min = detj_rtol * SizeCubed(nen, x);
+  det_min = detj_rtol * CmsElemSizeCubed(nen, x);
   for (PetscInt a = 0; a < nen; a++) {
     const PetscReal *dN = dN_nodes[type][a];
     PetscReal        J[3][3] = {{0.0}}, Ji[3][3], det, idet;

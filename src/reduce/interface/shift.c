@@ -2,6 +2,31 @@
    automatic shift (free and shifted problems), and the Sturm count of -cms_fmax. */
 #include "flexcms/private/reduceimpl.h"
 
+/* The diagonals of K and M of the reduction's operators, this rank's part: dk, dm and their arrays
+   k, m of n entries (DiagonalsRestore releases them). */
+static PetscErrorCode DiagonalsGet(CmsReduction red, Vec *dk, Vec *dm, const PetscScalar **k, const PetscScalar **m, PetscInt *n)
+{
+  PetscFunctionBeginUser;
+  PetscCall(MatCreateVecs(red->K, dk, NULL));
+  PetscCall(VecDuplicate(*dk, dm));
+  PetscCall(MatGetDiagonal(red->K, *dk));
+  PetscCall(MatGetDiagonal(red->M, *dm));
+  PetscCall(VecGetLocalSize(*dk, n));
+  PetscCall(VecGetArrayRead(*dk, k));
+  PetscCall(VecGetArrayRead(*dm, m));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode DiagonalsRestore(Vec *dk, Vec *dm, const PetscScalar **k, const PetscScalar **m)
+{
+  PetscFunctionBeginUser;
+  PetscCall(VecRestoreArrayRead(*dk, k));
+  PetscCall(VecRestoreArrayRead(*dm, m));
+  PetscCall(VecDestroy(dk));
+  PetscCall(VecDestroy(dm));
+  PetscFunctionReturn(0);
+}
+
 /* sigma = -shift_rel * mean_j(K_jj / M_jj): the mean diagonal ratio is of the order of the
    highest eigenvalue of the mesh, so the shifted matrix is safely positive definite while the
    shift stays far below the elastic eigenvalues of interest. */
@@ -14,28 +39,19 @@ PetscErrorCode CmsReductionAutoShift(CmsReduction red, PetscReal shift_rel, Pets
   PetscInt           nm = 0;
 
   PetscFunctionBeginUser;
-  PetscCall(MatCreateVecs(red->K, &dk, NULL));
-  PetscCall(VecDuplicate(dk, &dm));
-  PetscCall(MatGetDiagonal(red->K, dk));
-  PetscCall(MatGetDiagonal(red->M, dm));
-  PetscCall(VecGetLocalSize(dk, &n));
-  PetscCall(VecGetSize(dk, &N));
-  PetscCall(VecGetArrayRead(dk, &k));
-  PetscCall(VecGetArrayRead(dm, &m));
+  PetscCall(MatGetSize(red->K, &N, NULL));
+  PetscCall(DiagonalsGet(red, &dk, &dm, &k, &m, &n));
   for (PetscInt i = 0; i < n; i++) {
     PetscCheck(PetscRealPart(m[i]) >= 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "mass matrix has a negative diagonal entry at equation %" PetscInt_FMT, i);
     if (PetscRealPart(m[i]) == 0) continue; /* massless: RBE3 multipliers and reference nodes */
     s += PetscRealPart(k[i]) / PetscRealPart(m[i]);
     nm++;
   }
-  PetscCall(VecRestoreArrayRead(dk, &k));
-  PetscCall(VecRestoreArrayRead(dm, &m));
+  PetscCall(DiagonalsRestore(&dk, &dm, &k, &m));
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &s, 1, MPIU_REAL, MPIU_SUM, PetscObjectComm((PetscObject)red)));
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &nm, 1, MPIU_INT, MPI_SUM, PetscObjectComm((PetscObject)red)));
   PetscCheck(nm > 0, PetscObjectComm((PetscObject)red), PETSC_ERR_USER_INPUT, "the mass matrix has no positive diagonal entry (of %" PetscInt_FMT " equations)", N);
   *sigma = -shift_rel * s / nm;
-  PetscCall(VecDestroy(&dk));
-  PetscCall(VecDestroy(&dm));
   PetscFunctionReturn(0);
 }
 
@@ -49,20 +65,11 @@ PetscErrorCode CmsReductionDiagonalRatioMax(CmsReduction red, PetscReal *dmax)
 
   PetscFunctionBeginUser;
   *dmax = 0;
-  PetscCall(MatCreateVecs(red->K, &dk, NULL));
-  PetscCall(VecDuplicate(dk, &dm));
-  PetscCall(MatGetDiagonal(red->K, dk));
-  PetscCall(MatGetDiagonal(red->M, dm));
-  PetscCall(VecGetLocalSize(dk, &n));
-  PetscCall(VecGetArrayRead(dk, &k));
-  PetscCall(VecGetArrayRead(dm, &m));
+  PetscCall(DiagonalsGet(red, &dk, &dm, &k, &m, &n));
   for (PetscInt i = 0; i < n; i++)
     if (PetscRealPart(m[i]) > 0) *dmax = PetscMax(*dmax, PetscRealPart(k[i]) / PetscRealPart(m[i]));
-  PetscCall(VecRestoreArrayRead(dk, &k));
-  PetscCall(VecRestoreArrayRead(dm, &m));
+  PetscCall(DiagonalsRestore(&dk, &dm, &k, &m));
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, dmax, 1, MPIU_REAL, MPIU_MAX, PetscObjectComm((PetscObject)red)));
-  PetscCall(VecDestroy(&dk));
-  PetscCall(VecDestroy(&dm));
   PetscFunctionReturn(0);
 }
 
