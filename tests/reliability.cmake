@@ -6,6 +6,7 @@ cms_py_test(NAME reliability_fuzz SCRIPT test_fuzz.py ARGS --cases 300 --mpi-cas
 cms_py_test(NAME reliability_interrupt SCRIPT test_interrupt.py)
 # Every catchable signal, a closed log reader, a file-size limit, temporary files of killed runs.
 cms_py_test(NAME reliability_signals SCRIPT test_signals.py)
+cms_py_test(NAME reliability_signal_masks SCRIPT test_signal_masks.py)
 cms_py_test(NAME reliability_leaks SCRIPT test_leaks.py)
 # Fuzzing (fixed seeds, outcomes printed, failing cases kept under fuzz_failures/): options files
 # and options (random bytes, includes, YAML shapes, near-miss names, wrong values), output paths

@@ -68,12 +68,20 @@ def test_cb(c, ranks, tol=None, orth=1e-12, orth_why=""):
     sel = fr.run(cb("-fixed_eps_blocklanczos_purify_tol", repr(t)), ranks=ranks, quiet=True)
     alls = fr.run(cb("-fixed_eps_blocklanczos_purify_tol", repr(t), "-fixed_eps_blocklanczos_purify", "all"), ranks=ranks, quiet=True)
     (ss, ds), (sa, da) = info(sel, "fixed_"), info(alls, "fixed_")
-    c.equal(f"{lab}: selected: the step on the {k} vectors above the threshold", ss[:2] if ss else None, (k, n))
+    # On several ranks every run has its own residuals (the order of MUMPS' parallel sums): a
+    # residual within a factor SPREAD of the threshold may fall on either side in the selected
+    # run. The count is then bounded by the residuals surely above and possibly above it.
+    spread = 1.0 if ranks == 1 else 3.0
+    k_lo, k_hi = int(np.sum(r > t * spread)), int(np.sum(r > t / spread))
+    ks = ss[0] if ss else None
+    c.true(f"{lab}: selected: the step on the vectors above the threshold ({k_lo}..{k_hi} of {n} from the first run's residuals)",
+           ss is not None and ss[1] == n and k_lo <= ks <= k_hi, ss)
     c.equal(f"{lab}: all: the step on every vector", sa[:2] if sa else None, (n, n))
-    c.equal(f"{lab}: selected: {k} solved columns more", ds[0] - done0[0] if ds else None, k)
+    c.equal(f"{lab}: selected: as many solved columns more as vectors stepped", ds[0] - done0[0] if ds else None, ks)
     c.equal(f"{lab}: all: {n} solved columns more", da[0] - done0[0] if da else None, n)
     rsel, rall = normal(sel, "/reduced/eigen_residual"), normal(alls, "/reduced/eigen_residual")
-    c.true(f"{lab}: every selected vector's residual went down", bool(np.all(rsel[r > t] < r[r > t])), np.array2string(np.c_[r, rsel][r > t], precision=2))
+    sure = r > t * spread
+    c.true(f"{lab}: every selected vector's residual went down", bool(np.all(rsel[sure] < r[sure])), np.array2string(np.c_[r, rsel][sure], precision=2))
     c.less(f"{lab}: the largest residual against max(threshold, the all run's)", float(np.max(rsel)) / max(t, float(np.max(rall))), 1.5,
            "the kept vectors are at most the threshold")
     kind = np.asarray(sel["/reduced/kind"]).astype(str) == "normal"

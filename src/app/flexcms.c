@@ -308,6 +308,15 @@ int main(int argc, char **argv)
   int            code;
 
   MpiTransportDefaults();
+  /* The ending signals are held from here until flexcms' handler is installed after PETSc's start
+     (PETSc's own handler would end the run with exit 59, without clean-up), and then delivered to
+     it. They are held before MPI starts: the threads MPI_Init creates inherit the mask, so none of
+     them takes a signal that the main thread holds (a thread that did not hold it would run
+     PETSc's handler, or end the run, while PETSc starts). */
+  sigset_t ending, old;
+  sigemptyset(&ending);
+  for (size_t k = 0; k < sizeof(cms_ending_signals) / sizeof(cms_ending_signals[0]); k++) sigaddset(&ending, cms_ending_signals[k]);
+  sigprocmask(SIG_BLOCK, &ending, &old);
   /* MPI first, so that the options files are checked before PETSc reads them (inside its
      initialization, where an error is a traceback) and a bad one ends every rank cleanly; PETSc
      reads them on rank 0 only and broadcasts them, so rank 0 checks and tells the others */
@@ -319,20 +328,13 @@ int main(int argc, char **argv)
     MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD); /* after rank 0's message */
     if (code) {
       MPI_Finalize();
+      sigprocmask(SIG_SETMASK, &old, NULL); /* a signal held meanwhile ends the process now */
       return code;
     }
   }
-  /* the ending signals are held while PETSc starts (its handler would end the run with exit 59,
-     without clean-up) and delivered to flexcms' own once it is installed */
-  {
-    sigset_t ending, old;
-    sigemptyset(&ending);
-    for (size_t k = 0; k < sizeof(cms_ending_signals) / sizeof(cms_ending_signals[0]); k++) sigaddset(&ending, cms_ending_signals[k]);
-    sigprocmask(SIG_BLOCK, &ending, &old);
-    ierr = SlepcInitialize(&argc, &argv, NULL, help);
-    if (!ierr) InstallSignalHandlers();
-    sigprocmask(SIG_SETMASK, &old, NULL);
-  }
+  ierr = SlepcInitialize(&argc, &argv, NULL, help);
+  if (!ierr) InstallSignalHandlers();
+  sigprocmask(SIG_SETMASK, &old, NULL);
   if (ierr) {
     MPI_Finalize();
     return CMS_EXIT_INTERNAL;
