@@ -320,12 +320,28 @@ def scaling_section(d, out_dir):
     return L
 
 
+def stress_cost_section(d, out_dir):
+    m, res = d["meta"], d["results"]
+    base = res.get("none", {})
+    L = ["## The cost of modal stresses", "",
+         f"`{m['mesh']}`: {m.get('dof_free')} free DOF, Craig-Bampton with 20 fixed-boundary modes ({m.get('final_modes')} final modes, "
+         f"every one with stresses and strains at all nodes), {m['np']} ranks; medians of {m['repeats']} interleaved rounds.", ""]
+    L += provenance_lines(d, out_dir)
+    L += ["| variant | wall [s] | write stage [s] | stress recovery [s] | result file [MB] | wall − none [s] | file / none |", "|---|---|---|---|---|---|---|"]
+    for k, r in res.items():
+        L.append(f"| {k} | {f2(r['wall'])} | {f2(r['write'])} | {f2(r['stress_s'])} | {r['size_mb']:.1f} | "
+                 f"{f2(r['wall'] - base['wall'], '{:+.2f}') if base else '-'} | {f2(r['size_mb'] / base['size_mb']) if base else '-'} |")
+    L.append("")
+    return L
+
+
 SECTIONS = [("perf", lambda d, o: perf_section(d, o)), ("perf_large", lambda d, o: perf_section(d, o, "perf_large")),
             ("shells", lambda d, o: perf_section(d, o, "shells")), ("scaling", scaling_section),
+            ("stress_cost", stress_cost_section),
             ("ab", ab_section), ("exudyn", exudyn_section), ("many_boundary", many_boundary_section), ("methods", methods_section),
             ("accuracy", lambda d, o: accuracy_section(d, o, "RBE2")), ("accuracy_rbe3", lambda d, o: accuracy_section(d, o, "RBE3")),
             ("system", system_section), ("lean", lean_section), ("orderings", orderings_section)]
-SCRIPT = {"perf": "bench/perf.py", "perf_large": "bench/perf.py --large", "shells": "bench/shells.py", "scaling": "bench/scaling.py", "ab": "bench/ab.py OLD NEW", "exudyn": "bench/exudyn_hcb.py",
+SCRIPT = {"perf": "bench/perf.py", "perf_large": "bench/perf.py --large", "shells": "bench/shells.py", "scaling": "bench/scaling.py", "stress_cost": "bench/stress_cost.py", "ab": "bench/ab.py OLD NEW", "exudyn": "bench/exudyn_hcb.py",
           "many_boundary": "bench/many_boundary.py", "methods": "bench/methods.py", "accuracy": "bench/accuracy.py",
           "accuracy_rbe3": "bench/accuracy.py --spider rbe3", "system": "bench/system.py", "lean": "bench/lean.py", "orderings": "bench/run_bench.py"}
 
