@@ -1,8 +1,8 @@
 /* Shell groups declared through the model API (CmsModelAddShellGroup, as a deck reader does),
    without -shells: on the free hyperbolic paraboloid z = 0.3 x y of meshes/hypar_shell.msh
    (8 x 16 warped quads and triangles, group "shell"):
-   - a non-positive thickness and a lumped section are input errors; a second declaration of the
-     group replaces the first;
+   - a non-positive thickness is an input error; a second declaration of the group replaces the
+     first;
    - every node has 6 DOF, the element counts are the mesh's (128 quad4), the group's thickness
      is the last one declared;
    - the assembled mass is rho t times the area of the surface (midpoint rule here), within the
@@ -31,7 +31,6 @@ static PetscReal HyparArea(void)
 static PetscErrorCode TestDeclarations(void)
 {
   CmsModel        model;
-  CmsShellSection sec;
   PetscErrorCode  ierr;
 
   PetscFunctionBeginUser;
@@ -41,10 +40,6 @@ static PetscErrorCode TestDeclarations(void)
   CHECK(ierr == PETSC_ERR_USER_INPUT, "zero thickness: error %d, expected PETSC_ERR_USER_INPUT", (int)ierr);
   ierr = CmsModelAddShellGroup(model, "shell", -1e-3);
   CHECK(ierr == PETSC_ERR_USER_INPUT, "negative thickness: error %d", (int)ierr);
-  CmsShellSectionDefault(t_shell, &sec);
-  sec.lumped = PETSC_TRUE;
-  ierr       = CmsModelAddShellGroupSection(model, "shell", &sec);
-  CHECK(ierr == PETSC_ERR_USER_INPUT, "lumped section: error %d", (int)ierr);
   PetscCall(PetscPopErrorHandler());
   PetscCall(CmsModelDestroy(&model));
   PetscFunctionReturn(0);

@@ -330,6 +330,41 @@ def test_lumped_invariants(c, np_):
     c.close("thick shell plate, lumped invariants: I1", float(res["/invariants/I1"][0]), RHO * t, rtol=1e-12)
 
 
+def test_lumped_mass(c, np_, tmp):
+    """-shell_mass lumped: the written M is diagonal on the shell DOFs, each node's translational
+    mass rho t times its share of the area (int N_a dA: the trapezoidal weights of the 16 x 16
+    grid) and rotational rho t^3/12 times the same, the totals those of the plate; FV12's
+    frequencies lower than with the consistent mass, by the lumping error only (within 4 % on 16 x 16);
+    -shell_<group>_mass consistent overrides -shell_mass lumped (M identical to the default)."""
+    t, n = 0.05, 16
+    base = ["-mesh", fr.mesh("plate_shell_quad"), *shell_opts("plate", t), *MAT, "-cms_method", "modal", "-cms_nmodes", 10]
+    lum = fr.run([*base, "-shell_mass", "lumped"], ranks=np_, matrices=True)
+    con = fr.run(base, ranks=np_, matrices=True)
+    back = fr.run([*base, "-shell_mass", "lumped", "-shell_plate_mass", "consistent"], ranks=np_, matrices=True)
+    M = lum.M.dense()
+    off = M - np.diag(np.diag(M))
+    c.less("lumped shell mass: off-diagonal entries of M", float(np.max(np.abs(off))), 1e-14 * float(np.max(np.abs(M))), "a diagonal matrix")
+    comp = np.asarray(lum.dofmap["component"])
+    d = np.diag(M)
+    w1 = np.full(n + 1, 1.0 / n)
+    w1[0] = w1[-1] = 0.5 / n
+    c.close("lumped shell mass: total translational mass (x) = rho t A", float(np.sum(d[comp == 0])), RHO * t, rtol=1e-12)
+    c.close("lumped shell mass: total rotary inertia (rx) = rho t^3/12 A", float(np.sum(d[comp == 3])), RHO * t ** 3 / 12, rtol=1e-12)
+    weights = d[comp == 0] / (RHO * t)
+    expect = np.unique(np.outer(w1, w1))
+    off_grid = float(np.max(np.min(np.abs(weights[:, None] - expect[None, :]), axis=1)))
+    c.less("lumped shell mass: every nodal mass is rho t times a tributary area of the grid (products of trapezoidal weights)", off_grid, 1e-13, "the mesh coordinates carry round-off")
+    c.equal("lumped shell mass: nodes with each tributary area (4 corners, 60 edge nodes, 225 interior)",
+            [int(np.sum(np.abs(weights - e) < 1e-13)) for e in expect], [4, 60, 225])
+    c.less("-shell_plate_mass consistent overrides -shell_mass lumped: M equal to the default's", fr.rel_diff(con.M.dense(), back.M.dense()), 1e-15, "")
+    mesh16 = gmsh_mesh("fv12_shell", tmp, n=16)
+    fv = ["-mesh", mesh16, *shell_opts("plate", 0.05), *MAT, "-fix", "plate:xyrz", "-cms_method", "modal", "-cms_nmodes", 9]
+    fl, fc = (fr.elastic_frequencies(fr.run([*fv, *extra], ranks=np_)) for extra in (["-shell_mass", "lumped"], []))
+    for k in range(len(FV12)):
+        c.true(f"FV12 16 x 16: mode {k + 4} lower with the lumped mass than with the consistent one", fl[k] < fc[k], (fl[k], fc[k]))
+        c.close(f"FV12 16 x 16, lumped against consistent mass: mode {k + 4} [Hz]", fl[k], fc[k], rtol=0.04, why="the lumping error of this mesh")
+
+
 MSH_HEAD = """$MeshFormat
 4.1 0 8
 $EndMeshFormat
@@ -402,6 +437,7 @@ def main():
     test_shell_beam(c, args.np)
     test_rbe3(c, args.np)
     test_lumped_invariants(c, args.np)
+    test_lumped_mass(c, args.np, tmp)
     if args.np == 1:
         test_ranks(c)
         test_bad_input(c, tmp)

@@ -227,6 +227,7 @@ PetscErrorCode CmsModelSetUp(CmsModel model)
   PetscCall(BroadcastGroups(model, &mesh));
   ierr = CmsDofMapCheckGroups(model);
   if (!ierr) ierr = CmsMaterialsSetFromOptions(model);
+  if (!ierr) ierr = CmsModelShellMassesFromOptions(model);
   if (ierr && rank == 0) PetscCall(CmsMeshDestroy(&mesh));
   PetscCall(ierr);
   for (PetscInt b = 0; b < model->nbeamgroups; b++) {

@@ -43,3 +43,4 @@ PetscErrorCode RootBuildPackets(CmsModel model, const CmsMesh *mesh, PetscMPIInt
 PetscErrorCode ElementPackets(CmsModel model, RootBuild *B, RootPackets *P);
 PetscErrorCode RootPacketsDestroy(RootPackets *P);
 PetscErrorCode CmsModelShellsCheck(CmsModel model, const CmsMesh *mesh);
+PetscErrorCode CmsModelShellMassesFromOptions(CmsModel model);

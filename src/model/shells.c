@@ -7,6 +7,8 @@
 #include "setupimpl.h"
 
 /* The thickness and the ratios of a shell section (the kernel checks them again per element). */
+static const char *const CmsShellMassNames[] = {"consistent", "lumped"};
+
 static PetscErrorCode CheckSection(MPI_Comm comm, const char group[], const CmsShellSection *sec)
 {
   char on[CMS_NAME_LEN];
@@ -16,9 +18,6 @@ static PetscErrorCode CheckSection(MPI_Comm comm, const char group[], const CmsS
   PetscCheck(sec->t > 0 && PetscIsNormalReal(sec->t), comm, PETSC_ERR_USER_INPUT, "shell group \"%s\": thickness %g must be positive (-shell_%s_t)", group, (double)sec->t, on);
   PetscCheck(sec->bend_ratio > 0 && PetscIsNormalReal(sec->bend_ratio), comm, PETSC_ERR_USER_INPUT, "shell group \"%s\": bending ratio 12I/t^3 = %g must be positive", group, (double)sec->bend_ratio);
   PetscCheck(sec->shear_ratio >= 0 && !PetscIsInfOrNanReal(sec->shear_ratio), comm, PETSC_ERR_USER_INPUT, "shell group \"%s\": shear ratio ts/t = %g must not be negative", group, (double)sec->shear_ratio);
-  /* every element family of the model has its consistent mass: a lumped shell mass next to
-     consistent solids and beams would mix the two */
-  PetscCheck(!sec->lumped, comm, PETSC_ERR_USER_INPUT, "shell group \"%s\": a lumped shell mass is not supported in the model (every element has its consistent mass)", group);
   PetscFunctionReturn(0);
 }
 
@@ -63,8 +62,8 @@ PetscErrorCode CmsModelAddShellGroup(CmsModel model, const char group[], PetscRe
 PetscErrorCode CmsModelShellsSetFromOptions(CmsModel model)
 {
   char     *specs[256];
-  PetscInt  n = 256;
-  PetscBool set;
+  PetscInt  n = 256, mass = 0;
+  PetscBool set, mset;
 
   PetscFunctionBeginUser;
   if (model->shell_warp_limit <= 0) model->shell_warp_limit = 10.0;
@@ -72,7 +71,10 @@ PetscErrorCode CmsModelShellsSetFromOptions(CmsModel model)
   PetscCall(PetscOptionsStringArray("-shells", "Shell groups: physical groups of 3-node triangles and 4-node quadrangles that are flat shells (6 DOF per node; thickness -shell_<group>_t, material -material_<group>_E ...)", NULL, specs, &n, &set));
   PetscCall(PetscOptionsName("-shell_<group>_t", "Thickness of the shells of one group (required, > 0)", NULL, NULL));
   PetscCall(PetscOptionsReal("-shell_warp_limit", "Warping angle (degrees) of a quad shell above which a warning names the element", NULL, model->shell_warp_limit, &model->shell_warp_limit, NULL));
+  PetscCall(PetscOptionsEList("-shell_mass", "Mass of every shell group: consistent, or lumped (diagonal: rho t and rho t^3/12 times each node's share of the area)", NULL, CmsShellMassNames, 2, CmsShellMassNames[model->shell_mass_lumped ? 1 : 0], &mass, &mset));
+  PetscCall(PetscOptionsName("-shell_<group>_mass", "Mass of one shell group (consistent, lumped), overriding -shell_mass", NULL, NULL));
   PetscOptionsEnd();
+  if (mset) model->shell_mass_lumped = (PetscBool)(mass == 1);
   PetscCheck(model->shell_warp_limit > 0 && model->shell_warp_limit <= 90, model->comm, PETSC_ERR_USER_INPUT, "-shell_warp_limit %g: use an angle in (0, 90] degrees", (double)model->shell_warp_limit);
   if (!set) PetscFunctionReturn(0);
   for (PetscInt i = 0; i < n; i++) {
@@ -157,6 +159,26 @@ static PetscErrorCode WarnUnusedSurfaceGroups(CmsModel model, const CmsMesh *mes
    element a valid geometry (the kernel's frame: degenerate, re-entrant or folded elements are
    input errors naming the element), and quads warped above the limit are reported once with
    their count and the worst one. */
+/* The mass of each shell group: -shell_<group>_mass, else lumped with -shell_mass lumped, else
+   the section's as declared (consistent unless a program declared it lumped). Collective: every
+   rank reads the options (once every group is declared, the deck's included). */
+PetscErrorCode CmsModelShellMassesFromOptions(CmsModel model)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt b = 0; b < model->nshellgroups; b++) {
+    char      on[CMS_NAME_LEN], opt[CMS_NAME_LEN + 32];
+    PetscInt  k;
+    PetscBool got;
+
+    CmsOptionName(model->shellgroups[b].group, on, sizeof(on));
+    PetscCall(PetscSNPrintf(opt, sizeof(opt), "-shell_%s_mass", on));
+    PetscCall(PetscOptionsGetEList(NULL, NULL, opt, CmsShellMassNames, 2, &k, &got));
+    if (got) model->shellgroups[b].sec.lumped = (PetscBool)(k == 1);
+    else if (model->shell_mass_lumped) model->shellgroups[b].sec.lumped = PETSC_TRUE;
+  }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CmsModelShellsCheck(CmsModel model, const CmsMesh *mesh)
 {
   PetscInt  nwarp = 0, worst = -1;

@@ -41,6 +41,7 @@ struct _p_CmsModel {
   PetscInt           nshellgroups;
   CmsShellGroup     *shellgroups;
   PetscReal          shell_warp_limit; /* -shell_warp_limit: warn about quads warped by more (degrees) */
+  PetscBool          shell_mass_lumped; /* -shell_mass lumped: every shell group with the lumped mass */
   char               keep_groups[1024]; /* groups whose nodes are flagged in node_keep (CmsModelSetKeepGroups) */
   char               keep_opt[64];      /* the option that named them, for messages */
   /* materials: one per group of the mesh plus the default (last) */
