@@ -32,3 +32,5 @@ PetscErrorCode CmsQuadWedge(PetscInt tri_degree, PetscInt n, CmsQuadRule *rule);
 
 /* Cube of the largest bounding-box extent of an element's nen nodes x[nen][3] (src/elements/solid.c). */
 PetscReal CmsElemSizeCubed(PetscInt nen, const PetscReal x[]);
+/* Ji = J^{-1} (3x3) given idet = 1 / det J (src/elements/solid.c). */
+void CmsElemInverse3(const PetscReal J[3][3], PetscReal idet, PetscReal Ji[3][3]);

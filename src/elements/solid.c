@@ -389,6 +389,20 @@ static inline PetscReal Jacobian(PetscInt nen, const PetscReal x[], const PetscR
   return J[0][0] * (J[1][1] * J[2][2] - J[1][2] * J[2][1]) - J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) + J[0][2] * (J[1][0] * J[2][1] - J[1][1] * J[2][0]);
 }
 
+/* Ji = J^{-1} from the cofactors of J and idet = 1 / det J */
+void CmsElemInverse3(const PetscReal J[3][3], PetscReal idet, PetscReal Ji[3][3])
+{
+  Ji[0][0] = (J[1][1] * J[2][2] - J[1][2] * J[2][1]) * idet;
+  Ji[0][1] = (J[0][2] * J[2][1] - J[0][1] * J[2][2]) * idet;
+  Ji[0][2] = (J[0][1] * J[1][2] - J[0][2] * J[1][1]) * idet;
+  Ji[1][0] = (J[1][2] * J[2][0] - J[1][0] * J[2][2]) * idet;
+  Ji[1][1] = (J[0][0] * J[2][2] - J[0][2] * J[2][0]) * idet;
+  Ji[1][2] = (J[0][2] * J[1][0] - J[0][0] * J[1][2]) * idet;
+  Ji[2][0] = (J[1][0] * J[2][1] - J[1][1] * J[2][0]) * idet;
+  Ji[2][1] = (J[0][1] * J[2][0] - J[0][0] * J[2][1]) * idet;
+  Ji[2][2] = (J[0][0] * J[1][1] - J[0][1] * J[1][0]) * idet;
+}
+
 /* Characteristic size^3 of the element: cube of the largest bounding-box extent (the scale of
    the Jacobian determinant's relative check) */
 PetscReal CmsElemSizeCubed(PetscInt nen, const PetscReal x[])
@@ -434,15 +448,7 @@ PetscErrorCode CmsElemSolidMatrices(CmsElemType type, const PetscReal x[], const
 
       PetscCheck(det > det_min, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "inverted or degenerate %s element (det J = %g at stiffness quadrature point %" PetscInt_FMT ", threshold %g)", CmsElemTypeNames[type], (double)det, q, (double)det_min);
       idet      = 1.0 / det;
-      Ji[0][0]  = (J[1][1] * J[2][2] - J[1][2] * J[2][1]) * idet;
-      Ji[0][1]  = (J[0][2] * J[2][1] - J[0][1] * J[2][2]) * idet;
-      Ji[0][2]  = (J[0][1] * J[1][2] - J[0][2] * J[1][1]) * idet;
-      Ji[1][0]  = (J[1][2] * J[2][0] - J[1][0] * J[2][2]) * idet;
-      Ji[1][1]  = (J[0][0] * J[2][2] - J[0][2] * J[2][0]) * idet;
-      Ji[1][2]  = (J[0][2] * J[1][0] - J[0][0] * J[1][2]) * idet;
-      Ji[2][0]  = (J[1][0] * J[2][1] - J[1][1] * J[2][0]) * idet;
-      Ji[2][1]  = (J[0][1] * J[2][0] - J[0][0] * J[2][1]) * idet;
-      Ji[2][2]  = (J[0][0] * J[1][1] - J[0][1] * J[1][0]) * idet;
+      CmsElemInverse3((const PetscReal(*)[3])J, idet, Ji);
       wdet_k[q] = tab->wk[q] * det;
       /* g_a = J^{-T} grad_xi N_a, stored with and without the weight w det J */
       for (PetscInt a = 0; a < nen; a++) {

@@ -55,15 +55,7 @@ PetscErrorCode CmsElemSolidNodalGradients(CmsElemType type, const PetscReal x[],
     det = J[0][0] * (J[1][1] * J[2][2] - J[1][2] * J[2][1]) - J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) + J[0][2] * (J[1][0] * J[2][1] - J[1][1] * J[2][0]);
     PetscCheck(det > det_min, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "inverted or degenerate %s element (det J = %g at its node %" PetscInt_FMT ", threshold %g)", CmsElemTypeNames[type], (double)det, a, (double)det_min);
     idet     = 1.0 / det;
-    Ji[0][0] = (J[1][1] * J[2][2] - J[1][2] * J[2][1]) * idet;
-    Ji[0][1] = (J[0][2] * J[2][1] - J[0][1] * J[2][2]) * idet;
-    Ji[0][2] = (J[0][1] * J[1][2] - J[0][2] * J[1][1]) * idet;
-    Ji[1][0] = (J[1][2] * J[2][0] - J[1][0] * J[2][2]) * idet;
-    Ji[1][1] = (J[0][0] * J[2][2] - J[0][2] * J[2][0]) * idet;
-    Ji[1][2] = (J[0][2] * J[1][0] - J[0][0] * J[1][2]) * idet;
-    Ji[2][0] = (J[1][0] * J[2][1] - J[1][1] * J[2][0]) * idet;
-    Ji[2][1] = (J[0][1] * J[2][0] - J[0][0] * J[2][1]) * idet;
-    Ji[2][2] = (J[0][0] * J[1][1] - J[0][1] * J[1][0]) * idet;
+    CmsElemInverse3((const PetscReal(*)[3])J, idet, Ji);
     /* dN_b/dx_k = sum_j dN_b/dxi_j (J^{-1})_jk */
     for (PetscInt b = 0; b < nen; b++)
       for (PetscInt k = 0; k < 3; k++) G[(a * nen + b) * 3 + k] = dN[3 * b] * Ji[0][k] + dN[3 * b + 1] * Ji[1][k] + dN[3 * b + 2] * Ji[2][k];
