@@ -200,6 +200,34 @@ static PetscErrorCode CheckRigidKept(CmsReduction red, char fail[], size_t len)
   PetscFunctionReturn(0);
 }
 
+/* The independent directions of the raw basis in the reduced mass: with the diagonal scaling
+   D = diag(Mhat)^{-1/2} (a unit diagonal keeps the decomposition accurate when constraint and
+   normal modes have very different generalized masses), D Mhat D = U S U^T (Ms <- U, s <- S,
+   *smax = max S), and W = D U_k S_k^{-1/2} over the *nf eigenvalues above -cms_dependent_tol
+   times *smax: W^T Mhat W = I. d, Ms, W: nr, nr x nr, nr x nr (column-major). */
+static PetscErrorCode IndependentDirections(CmsReduction red, PetscReal d[], PetscReal Ms[], PetscReal s[], PetscReal W[], PetscReal *smax, PetscInt *nf)
+{
+  PetscInt nr = red->nr;
+
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < nr; i++) {
+    PetscReal mii = red->Mhat[i + i * nr];
+    d[i]          = mii > 0 ? 1.0 / PetscSqrtReal(mii) : 0.0;
+  }
+  for (PetscInt j = 0; j < nr; j++)
+    for (PetscInt i = 0; i < nr; i++) Ms[i + j * nr] = d[i] * red->Mhat[i + j * nr] * d[j];
+  PetscCall(CmsDenseSymEig(nr, Ms, s));
+  *smax = 0;
+  for (PetscInt i = 0; i < nr; i++) *smax = PetscMax(*smax, s[i]);
+  *nf = 0;
+  for (PetscInt j = 0; j < nr; j++) {
+    if (!(s[j] > red->dependent_tol * *smax)) continue;
+    for (PetscInt i = 0; i < nr; i++) W[i + *nf * nr] = d[i] * Ms[i + j * nr] / PetscSqrtReal(s[j]);
+    (*nf)++;
+  }
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode OrthonormalizeOnce(CmsReduction red, char fail[], size_t len)
 {
   PetscInt           nr = red->nr, nf = 0, m, ldt;
@@ -210,22 +238,7 @@ static PetscErrorCode OrthonormalizeOnce(CmsReduction red, char fail[], size_t l
   PetscFunctionBeginUser;
   PetscCheck(nr > 0, PetscObjectComm((PetscObject)red), PETSC_ERR_USER_INPUT, "the raw basis is empty: nothing to orthonormalize");
   PetscCall(PetscMalloc6(nr, &d, nr * nr, &Ms, nr, &s, nr * nr, &W, nr * nr, &KW, nr, &lam));
-  /* diagonal scaling D = diag(Mhat)^{-1/2}: unit diagonal keeps the decomposition accurate when
-     constraint and normal modes have very different generalized masses */
-  for (PetscInt i = 0; i < nr; i++) {
-    PetscReal mii = red->Mhat[i + i * nr];
-    d[i]          = mii > 0 ? 1.0 / PetscSqrtReal(mii) : 0.0;
-  }
-  for (PetscInt j = 0; j < nr; j++)
-    for (PetscInt i = 0; i < nr; i++) Ms[i + j * nr] = d[i] * red->Mhat[i + j * nr] * d[j];
-  PetscCall(CmsDenseSymEig(nr, Ms, s));
-  for (PetscInt i = 0; i < nr; i++) smax = PetscMax(smax, s[i]);
-  /* W = D U_k S_k^{-1/2} over the independent directions */
-  for (PetscInt j = 0; j < nr; j++) {
-    if (!(s[j] > red->dependent_tol * smax)) continue;
-    for (PetscInt i = 0; i < nr; i++) W[i + nf * nr] = d[i] * Ms[i + j * nr] / PetscSqrtReal(s[j]);
-    nf++;
-  }
+  PetscCall(IndependentDirections(red, d, Ms, s, W, &smax, &nf));
   red->ndependent = nr - nf;
   if (red->ndependent) PetscCall(CmsProgress(PetscObjectComm((PetscObject)red), "orthonormalization: %" PetscInt_FMT " dependent direction(s) of the raw basis removed (reduced mass singular to %g)", red->ndependent, (double)red->dependent_tol));
   PetscCheck(nf > 0, PetscObjectComm((PetscObject)red), PETSC_ERR_NOT_CONVERGED, "orthonormalization: the reduced mass matrix is zero");
@@ -385,16 +398,7 @@ static PetscErrorCode RawRigidSpan(CmsReduction red, PetscInt *count)
   PetscFunctionBeginUser;
   *count = 0;
   PetscCall(PetscMalloc6(nr, &d, nr * nr, &Ms, nr, &s, nr * nr, &W, nr * nr, &KW, nr, &lam));
-  for (PetscInt i = 0; i < nr; i++) d[i] = red->Mhat[i + i * nr] > 0 ? 1.0 / PetscSqrtReal(red->Mhat[i + i * nr]) : 0.0;
-  for (PetscInt j = 0; j < nr; j++)
-    for (PetscInt i = 0; i < nr; i++) Ms[i + j * nr] = d[i] * red->Mhat[i + j * nr] * d[j];
-  PetscCall(CmsDenseSymEig(nr, Ms, s));
-  for (PetscInt i = 0; i < nr; i++) smax = PetscMax(smax, s[i]);
-  for (PetscInt j = 0; j < nr; j++) {
-    if (!(s[j] > red->dependent_tol * smax)) continue;
-    for (PetscInt i = 0; i < nr; i++) W[i + nf * nr] = d[i] * Ms[i + j * nr] / PetscSqrtReal(s[j]);
-    nf++;
-  }
+  PetscCall(IndependentDirections(red, d, Ms, s, W, &smax, &nf));
   PetscCall(PetscMalloc1(PetscMax(nf * nf, 1), &Kw));
   if (nf) {
     PetscCall(CmsGemmShared(PetscObjectComm((PetscObject)red), "N", nr, nf, nr, red->Khat, nr, W, nr, KW));
