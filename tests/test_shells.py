@@ -403,6 +403,8 @@ def test_bad_input(c, tmp):
     bad([*plate, *shell_opts("plate", 0.0)], "zero thickness", 'shell group "plate"', "must be positive")
     bad([*plate, *shell_opts("plate", -0.01)], "negative thickness", 'shell group "plate"', "must be positive")
     bad([*plate, *shell_opts("nosuch", 0.01)], "unknown shell group", '-shells group "nosuch"')
+    bad([*plate, *shell_opts("plate", 0.01), "-shell_mass", "diagonal"], "unknown -shell_mass value", "-shell_mass", "consistent lumped")
+    bad([*plate, *shell_opts("plate", 0.01), "-shell_plate_mass", "diagonal"], "unknown -shell_<group>_mass value", "-shell_plate_mass", "consistent lumped")
     bad([*plate, *shell_opts("edges", 0.01)], "a curve group as shells", '-shells group "edges"', "no 3-node triangles or 4-node quadrangles")
     nodes = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (2, 0, 0), (0.5, 0.5, 0), (2, 1, 0)]
     p = os.path.join(tmp, "degenerate.msh")
